@@ -4,7 +4,7 @@
 
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
-use hubsim_core::mounting::road::RoadVehicle;
+use hubsim_core::mounting::vehicle::MountedVehicle;
 use hubsim_core::run::{run_road_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
@@ -14,7 +14,7 @@ fn main() {
 
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn wltc_class3b_road_1ms(bencher: divan::Bencher) {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));

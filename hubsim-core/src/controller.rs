@@ -7,7 +7,7 @@
 //! set-point and a torque feed-forward — or, in the torque modes, a torque demand.
 //!
 //! Wheel-slip mode (default), per corner, with the same physics as the road mounting
-//! ([`crate::mounting::road`]):
+//! ([`crate::mounting::vehicle`]):
 //! * virtual wheel `J_sim·dω/dt = T_hub − Fx·r + M_rr − c·(ω − ω_hub)` — `J_sim` is the inertia
 //!   to simulate (default: the wheel's), `c` an adjustable damping to the measured hub speed
 //!   (0 when the hub speed is not measured);
@@ -142,6 +142,10 @@ pub struct ControllerOutput {
     pub fx_n: [f64; 4],
     /// Transient slip per corner [-].
     pub slip: [f64; 4],
+    /// Normal load per corner \[N\].
+    pub fz_n: [f64; 4],
+    /// The road load on the virtual body (D1 less the rolling resistance at the wheels) \[N\].
+    pub road_force_n: f64,
     /// The measurement of this corner was rejected this step.
     pub rejected: [bool; 4],
     /// The set-point or torque of this corner was limited to what the dyno can do.
@@ -273,6 +277,8 @@ impl Controller {
             .road_load
             .force_n(v, 0.0, input.grade_rad, mass)
             - rr_force;
+        out.fz_n = fz;
+        out.road_force_n = road_rest;
         let omega_prev = s.omega_radps;
         match self.mode {
             ControllerMode::WheelSlip if !self.rigid => {

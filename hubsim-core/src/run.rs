@@ -4,7 +4,7 @@
 use crate::cycle::DriveCycle;
 use crate::driver::{Driver, DriverInput, DriverState};
 use crate::mounting::energy::EnergyAccount;
-use crate::mounting::road::{RoadCommand, RoadState, RoadVehicle};
+use crate::mounting::vehicle::{MountedState, MountedVehicle, VehicleCommand};
 use crate::surface::{CornerSurfaces, Surface};
 use crate::timeline::{LoadOffsetChange, Timeline};
 use crate::units::radps_to_rpm;
@@ -188,7 +188,7 @@ pub struct RunResult {
     /// Summary.
     pub summary: RunSummary,
     /// State at the end.
-    pub final_state: RoadState,
+    pub final_state: MountedState,
 }
 
 /// The summary of a run.
@@ -316,7 +316,7 @@ pub enum Excitation<'a> {
 
 /// Drives `vehicle` over `cycle` on a road with `surfaces`, from rest.
 pub fn run_road_cycle(
-    vehicle: &RoadVehicle,
+    vehicle: &MountedVehicle,
     driver: &Driver,
     cycle: &DriveCycle,
     surfaces: &CornerSurfaces,
@@ -334,7 +334,7 @@ pub fn run_road_cycle(
 
 /// Runs the road mounting under an excitation, with surface changes and load offsets.
 pub fn run_road(
-    vehicle: &RoadVehicle,
+    vehicle: &MountedVehicle,
     excitation: Excitation,
     surfaces: &CornerSurfaces,
     schedule: &SurfaceSchedule,
@@ -396,7 +396,7 @@ pub fn run_road(
                     clutch_locked: state.clutch_locked,
                 };
                 let out = driver.step(&mut dstate, &input, &vehicle.engine, dt);
-                let cmd = RoadCommand {
+                let cmd = VehicleCommand {
                     throttle: out.throttle,
                     brake: out.brake,
                     clutch: out.clutch,
@@ -409,7 +409,7 @@ pub fn run_road(
             }
             Excitation::Timeline { timeline, .. } => {
                 let c = timeline.command_at(t);
-                let cmd = RoadCommand {
+                let cmd = VehicleCommand {
                     throttle: c.throttle,
                     brake: c.brake,
                     clutch: c.clutch,

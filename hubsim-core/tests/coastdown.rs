@@ -50,10 +50,10 @@ fn road_mounting_coastdown_matches_the_analytic_times() {
     // The same coast-down with wheels, tires and driveline in neutral: the road load is split
     // between the tires' rolling resistance and the body, and the rotating parts add their
     // inertia; with the physical rotating mass the exact D1/D2 times hold to 0.5 %.
-    use hubsim_core::mounting::road::RoadVehicle;
+    use hubsim_core::mounting::vehicle::MountedVehicle;
     use hubsim_core::procedures::coastdown::simulate_road_coastdown;
     use hubsim_core::surface::{CornerSurfaces, Surface};
-    let road = RoadVehicle::reference().expect("valid");
+    let road = MountedVehicle::reference().expect("valid");
     let m_eff = road.vehicle.test_mass_kg + road.rotating_mass_in_neutral_kg();
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let (rows, _) = simulate_road_coastdown(&road, &surfaces, 130.0, m_eff, 1e-3);

@@ -3,11 +3,11 @@
 
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
-use hubsim_core::mounting::road::{RoadCommand, RoadVehicle};
+use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
 use hubsim_core::run::{run_road_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
-fn bits(s: &hubsim_core::mounting::road::RoadState) -> Vec<u64> {
+fn bits(s: &hubsim_core::mounting::vehicle::MountedState) -> Vec<u64> {
     let mut v = vec![
         s.v_mps.to_bits(),
         s.x_m.to_bits(),
@@ -22,7 +22,7 @@ fn bits(s: &hubsim_core::mounting::road::RoadState) -> Vec<u64> {
 
 #[test]
 fn the_same_inputs_give_bit_identical_results() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("us06").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
@@ -50,20 +50,20 @@ fn the_same_inputs_give_bit_identical_results() {
 
 #[test]
 fn a_nan_input_freezes_the_state_and_flags_the_fault() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let mut s = vehicle.rolling_state(15.0, 3);
-    let ok = RoadCommand {
+    let ok = VehicleCommand {
         throttle: 0.3,
         clutch: 1.0,
         gear: 3,
-        ..RoadCommand::default()
+        ..VehicleCommand::default()
     };
     for _ in 0..100 {
         vehicle.step(&mut s, &ok, &surfaces, 1e-3);
     }
     let before = s;
-    let bad = RoadCommand {
+    let bad = VehicleCommand {
         grade_rad: f64::NAN,
         ..ok
     };
@@ -81,7 +81,7 @@ fn the_documented_stability_limit_of_the_step_is_real() {
     // Coasting in neutral excites the stiffest mode (the carrier on its shafts). Below the
     // documented limit the run stays bounded; at 2.5 × the limit (beyond the ω·dt = 2 bound of
     // semi-implicit Euler) it diverges and the fault is flagged instead of NaN spreading.
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let dt_max = vehicle.max_stable_dt_s();
     assert!(
@@ -91,10 +91,10 @@ fn the_documented_stability_limit_of_the_step_is_real() {
     let coast = |dt: f64| {
         let mut s = vehicle.rolling_state(20.0, 0);
         s.windup_rad[0] = 1e-3; // a small initial twist
-        let cmd = RoadCommand {
+        let cmd = VehicleCommand {
             clutch: 1.0,
             gear: 0,
-            ..RoadCommand::default()
+            ..VehicleCommand::default()
         };
         let mut max_windup: f64 = 0.0;
         for _ in 0..(5.0 / dt) as usize {

@@ -153,10 +153,10 @@ fn tire_surface_and_rolling_resistance_evaluation_does_not_allocate() {
 fn a_road_step_with_the_robot_driver_does_not_allocate() {
     use hubsim_core::cycle::builtin;
     use hubsim_core::driver::{DriverInput, DriverParams, DriverState};
-    use hubsim_core::mounting::road::{RoadCommand, RoadVehicle};
+    use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
     use hubsim_core::surface::Surface;
     use hubsim_core::units::radps_to_rpm;
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
@@ -176,12 +176,12 @@ fn a_road_step_with_the_robot_driver_does_not_allocate() {
                 clutch_locked: state.clutch_locked,
             };
             let out = driver.step(&mut ds, &input, &vehicle.engine, 1e-3);
-            let cmd = RoadCommand {
+            let cmd = VehicleCommand {
                 throttle: out.throttle,
                 brake: out.brake,
                 clutch: out.clutch,
                 gear: out.gear,
-                ..RoadCommand::default()
+                ..VehicleCommand::default()
             };
             sink += vehicle.step(&mut state, &cmd, &surfaces, 1e-3).fx_n[0];
         }

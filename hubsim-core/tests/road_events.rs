@@ -2,7 +2,7 @@
 //! keeps grip (open differential); a bump loads the front axle and then, a wheelbase later, the
 //! rear; load offsets move load between wheels; a traction pitch lifts the nose.
 
-use hubsim_core::mounting::road::RoadVehicle;
+use hubsim_core::mounting::vehicle::MountedVehicle;
 use hubsim_core::run::{run_road, Excitation, RunSettings, SurfaceSchedule};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 use hubsim_core::timeline::{LoadOffsetChange, Timeline, TimelineCommand, TimelineEvent};
@@ -37,7 +37,7 @@ fn throttle_at(t_s: f64, throttle: f64) -> TimelineEvent {
 
 #[test]
 fn split_mu_low_wheel_spins_the_other_grips() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let dry = Surface::constant(0.85);
     let snow = Surface::constant(0.3);
     let mut schedule = SurfaceSchedule::default();
@@ -96,7 +96,7 @@ fn split_mu_low_wheel_spins_the_other_grips() {
 
 #[test]
 fn bump_loads_front_then_rear_a_wheelbase_later() {
-    let mut vehicle = RoadVehicle::reference().expect("valid");
+    let mut vehicle = MountedVehicle::reference().expect("valid");
     vehicle.bumps = vec![Bump {
         at_m: 10.0,
         height_m: 0.04,
@@ -142,7 +142,7 @@ fn bump_loads_front_then_rear_a_wheelbase_later() {
 
 #[test]
 fn load_offsets_move_load_and_traction_lifts_the_nose() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let timeline = steady_throttle(0.5, 2);
     let ex = Excitation::Timeline {
         timeline: &timeline,

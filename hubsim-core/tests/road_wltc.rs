@@ -5,13 +5,13 @@
 
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
-use hubsim_core::mounting::road::RoadVehicle;
+use hubsim_core::mounting::vehicle::MountedVehicle;
 use hubsim_core::run::{run_road_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 #[test]
 fn wltc_class3b_on_the_road() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
@@ -79,7 +79,7 @@ fn run_with(powertrain: hubsim_core::powertrain::PowertrainParams) -> hubsim_cor
     use hubsim_core::vehicle::body::BodyParams;
     use hubsim_core::vehicle::Vehicle;
     use hubsim_core::wheel::TransientSlipParams;
-    let vehicle = RoadVehicle::new(
+    let vehicle = MountedVehicle::new(
         Vehicle::reference_params().build().expect("valid"),
         &powertrain,
         BrakeParams::reference(),

@@ -5,21 +5,21 @@
 
 use hubsim_core::cycle::DriveCycle;
 use hubsim_core::driver::DriverParams;
-use hubsim_core::mounting::road::{RoadCommand, RoadVehicle};
+use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
 use hubsim_core::run::{run_road_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 #[test]
 fn braked_on_a_twelve_percent_grade_it_does_not_creep() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let mut s = vehicle.initial_state(0.0);
-    let cmd = RoadCommand {
+    let cmd = VehicleCommand {
         brake: 0.5,
         clutch: 1.0,
         gear: 0,
         grade_rad: 0.12f64.atan(),
-        ..RoadCommand::default()
+        ..VehicleCommand::default()
     };
     let dt = 1e-3;
     let mut x_at_5s = 0.0;
@@ -47,13 +47,13 @@ fn braked_on_a_twelve_percent_grade_it_does_not_creep() {
 
 #[test]
 fn unbraked_at_rest_on_the_flat_stays_at_rest() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let mut s = vehicle.initial_state(0.0);
-    let cmd = RoadCommand {
+    let cmd = VehicleCommand {
         clutch: 1.0,
         gear: 0,
-        ..RoadCommand::default()
+        ..VehicleCommand::default()
     };
     for _ in 0..10_000 {
         vehicle.step(&mut s, &cmd, &surfaces, 1e-3);
@@ -67,7 +67,7 @@ fn launch_from_rest_is_smooth() {
     // 2 s at rest, then 0 → 20 km/h in 5 s (1.11 m/s², a brisk WLTC-like launch), hold.
     let trace = "time_s,speed_kmh\n0,0\n2,0\n7,20\n12,20\n";
     let cycle = DriveCycle::parse_csv(trace, "launch").expect("trace");
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let driver = vehicle.robot(DriverParams::reference());
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let settings = RunSettings {

@@ -4,12 +4,12 @@
 
 use hubsim_core::analysis::driveline_mode::driveline_mode;
 use hubsim_core::analysis::oscillation::damped_oscillation;
-use hubsim_core::mounting::road::{RoadCommand, RoadVehicle};
+use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 #[test]
 fn tip_in_frequency_matches_the_eigen_analysis() {
-    let vehicle = RoadVehicle::reference().expect("valid");
+    let vehicle = MountedVehicle::reference().expect("valid");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let gear = 2;
     let i = vehicle.gearbox.total_ratio(gear).expect("gear");
@@ -22,11 +22,11 @@ fn tip_in_frequency_matches_the_eigen_analysis() {
     s.engine.omega_radps = s.omega_in_radps;
     s.energy.kinetic_start_j = vehicle.kinetic_energy_j(&s);
     let dt = 1e-3;
-    let mut cmd = RoadCommand {
+    let mut cmd = VehicleCommand {
         throttle: 0.2,
         clutch: 1.0,
         gear,
-        ..RoadCommand::default()
+        ..VehicleCommand::default()
     };
     for _ in 0..3000 {
         vehicle.step(&mut s, &cmd, &surfaces, dt);

@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use hubsim_core::driver::Driver;
-use hubsim_core::mounting::road::RoadVehicle;
+use hubsim_core::mounting::vehicle::MountedVehicle;
 use hubsim_core::run::{run_road, Excitation, RunResult, RunSettings, Sample, SurfaceSchedule};
 use hubsim_core::scenario::Stand;
 use hubsim_core::surface::SurfaceLibrary;
@@ -37,7 +37,7 @@ pub struct RunArgs {
 /// Everything a road run needs, built from a scenario.
 pub struct RoadSetup {
     /// The mounted vehicle.
-    pub vehicle: RoadVehicle,
+    pub vehicle: MountedVehicle,
     /// The robot.
     pub driver: Driver,
     /// The cycle.
@@ -107,7 +107,7 @@ pub fn road_setup(scenario: &LoadedScenario, path: Option<&Path>) -> Result<Road
         rear.rolling_resistance,
         rear.rolling_resistance,
     ];
-    let road = RoadVehicle::new(
+    let road = MountedVehicle::new(
         vehicle,
         &p.powertrain,
         p.brakes,

@@ -19,7 +19,7 @@
 //! The driveline ("shuffle") mode is the complex pair of lowest frequency.
 
 use super::eigen::eigenvalues;
-use crate::mounting::road::RoadVehicle;
+use crate::mounting::vehicle::MountedVehicle;
 use crate::tire::{LongitudinalTire, TireInput};
 
 /// The driveline mode.
@@ -38,7 +38,7 @@ pub struct DrivelineMode {
 /// `C_κ = ∂Fx/∂κ` at that slip). `None` in neutral, for all-wheel drive, or without an
 /// oscillatory mode.
 pub fn driveline_mode(
-    vehicle: &RoadVehicle,
+    vehicle: &MountedVehicle,
     gear: u8,
     v_mps: f64,
     fz_n: f64,

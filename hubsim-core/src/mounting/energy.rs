@@ -29,6 +29,16 @@ pub struct EnergyAccount {
     pub road_work_j: f64,
     /// Positive work delivered by the driveline to the wheel hubs: `∫ max(0, Σ T_hub·ω) dt` \[J\].
     pub wheel_work_positive_j: f64,
+    /// Torque-flange damping on a hub stand \[J\].
+    pub flange_damping_loss_j: f64,
+    /// Work the dynamometers took out of the mounting (hub drives on their rotors, the roller's
+    /// motor on its drum); negative when they drove it \[J\].
+    pub dyno_absorbed_j: f64,
+    /// Hub stand: the slip loss of the controller model's virtual tires \[J\] (not a loss of the
+    /// plant: the dynos absorb it, so it is outside the balance).
+    pub simulated_slip_loss_j: f64,
+    /// Hub stand: the rolling resistance the controller model simulates \[J\] (likewise).
+    pub simulated_rolling_loss_j: f64,
     /// Kinetic energy of all bodies at the start \[J\].
     pub kinetic_start_j: f64,
     /// Elastic energy of the shafts at the start \[J\].
@@ -46,6 +56,8 @@ impl EnergyAccount {
             + self.rolling_loss_j
             + self.slip_loss_j
             + self.road_work_j
+            + self.flange_damping_loss_j
+            + self.dyno_absorbed_j
     }
 
     /// `engine work − (Δ kinetic + Δ elastic + dissipated)` \[J\] for the energies now.

@@ -149,18 +149,18 @@ pub fn simulate_vehicle_coastdown(
 /// `m_eff_kg` (test mass plus the rotational mass that the procedure assumes, D12). Returns the
 /// rows and the number of steps.
 pub fn simulate_road_coastdown(
-    vehicle: &crate::mounting::road::RoadVehicle,
+    vehicle: &crate::mounting::vehicle::MountedVehicle,
     surfaces: &crate::surface::CornerSurfaces,
     top_kmh: f64,
     m_eff_kg: f64,
     dt_s: f64,
 ) -> (Vec<CoastdownRow>, usize) {
-    use crate::mounting::road::RoadCommand;
+    use crate::mounting::vehicle::VehicleCommand;
     let mut state = vehicle.rolling_state((top_kmh + 10.0) / 3.6, 0);
-    let cmd = RoadCommand {
+    let cmd = VehicleCommand {
         clutch: 1.0,
         gear: 0,
-        ..RoadCommand::default()
+        ..VehicleCommand::default()
     };
     let mut trace = vec![(0.0, state.v_mps)];
     let mut steps = 0;

@@ -1,0 +1,365 @@
+//! The roller stand (chassis dynamometer): the driven wheels with their tires on drums, the rest
+//! of the vehicle held still; the dyno simulates the vehicle's inertia electrically and applies
+//! the road load as set coefficients (DOMAIN.md §§1, 4, 5).
+//!
+//! What is real and what is simulated (DOMAIN.md §1 table): the driven wheels' rotational mass,
+//! their tires (rolling on a curved drum) and the driveline are real; the vehicle's mass and the
+//! rest of the road load are the dyno's.
+//!
+//! * Drum (surface speed `v`, mechanical base inertia `m_base` as an equivalent mass at the drum
+//!   surface): `m_base·dv/dt = ΣFx − F_motor`.
+//! * Electrical inertia simulation: from the tire force measured in the last step `F_t` the
+//!   controller takes the acceleration the simulated vehicle would have,
+//!   `a* = (F_t − F_set(v))/m_set`, and demands `F_motor = F_t − m_base·a*`; the motor follows
+//!   with a first-order lag. With a perfect motor `m_set·dv/dt = ΣFx − F_set(v)`.
+//! * Set coefficients (the dyno's load, D1 form): `F_set(v) = A_s + B_s·v + C_s·v² + m·g·sin θ`.
+//!   By default they are calculated as a load setting would find them: the target road load less
+//!   the rolling resistance of the wheels on the drums (fitted as a quadratic over 20–120 km/h);
+//!   the resistance of the wheels that stand still on the floor stays in the set load.
+//! * Inertia setting `m_set`: default the test mass plus the equivalent mass of the wheels that
+//!   do not turn (`ΣJ/r²` of the axle off the drums): every rotating mass of the road is then
+//!   either real or simulated, once.
+//! * Rolling resistance on a drum of radius `R`: the flat-road value times `√(1 + r/R)` (the
+//!   curvature correction of SAE J2452 and ISO 18164 practice; 1.225 for the reference tire on a
+//!   48-inch drum).
+//! * The vehicle is tied down: normal loads are static (no pitch, no weight transfer), plus the
+//!   operator's offsets.
+
+use serde::Deserialize;
+
+use crate::error::{check_range, Result};
+use crate::mounting::vehicle::{
+    braked_body, MountedState, MountedVehicle, StepSignals, VehicleCommand,
+};
+use crate::rolling_resistance::RollingInput;
+use crate::surface::CornerSurfaces;
+use crate::tire::{LongitudinalTire, TireInput};
+use crate::vehicle::static_and_transfer_loads_n;
+use crate::vehicle::RoadLoad;
+
+fn drum_radius() -> f64 {
+    0.6096
+}
+fn base_inertia() -> f64 {
+    1365.0
+}
+fn motor_tau_ms() -> f64 {
+    10.0
+}
+fn yes() -> bool {
+    true
+}
+
+/// The roller stand as written in `[roller]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollerStandParams {
+    /// Drum radius \[m\] (default 0.6096: a 48-inch emissions roller).
+    #[serde(default = "drum_radius")]
+    pub drum_radius_m: f64,
+    /// Mechanical base inertia of the drums and motor as an equivalent mass at the drum surface
+    /// \[kg\] (default 1365, DOMAIN.md §4).
+    #[serde(default = "base_inertia")]
+    pub base_inertia_kg: f64,
+    /// Inertia setting \[kg\] (default: test mass + the equivalent mass of the wheels off the
+    /// drums).
+    #[serde(default)]
+    pub inertia_setting_kg: Option<f64>,
+    /// Set coefficient f0 \[N\] (default: calculated, with f1 and f2).
+    #[serde(default)]
+    pub set_f0_n: Option<f64>,
+    /// Set coefficient f1 [N/(km/h)].
+    #[serde(default)]
+    pub set_f1_n_per_kmh: Option<f64>,
+    /// Set coefficient f2 [N/(km/h)²].
+    #[serde(default)]
+    pub set_f2_n_per_kmh2: Option<f64>,
+    /// Time constant of the motor's force response \[ms\] (default 10).
+    #[serde(default = "motor_tau_ms")]
+    pub motor_time_constant_ms: f64,
+    /// Apply the drum-curvature correction to the rolling resistance (default true).
+    #[serde(default = "yes")]
+    pub drum_curvature: bool,
+}
+
+impl Default for RollerStandParams {
+    fn default() -> Self {
+        Self {
+            drum_radius_m: drum_radius(),
+            base_inertia_kg: base_inertia(),
+            inertia_setting_kg: None,
+            set_f0_n: None,
+            set_f1_n_per_kmh: None,
+            set_f2_n_per_kmh2: None,
+            motor_time_constant_ms: motor_tau_ms(),
+            drum_curvature: true,
+        }
+    }
+}
+
+/// The validated roller stand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RollerStand {
+    /// Drum radius \[m\].
+    pub drum_radius_m: f64,
+    /// Base inertia \[kg\].
+    pub base_inertia_kg: f64,
+    /// Inertia setting \[kg\].
+    pub inertia_setting_kg: f64,
+    /// The set load (A, B, C in SI).
+    pub set_load: RoadLoad,
+    /// Motor time constant \[s\].
+    pub motor_time_constant_s: f64,
+    /// Axles on the drums (the driven ones).
+    pub on_drums: [bool; 2],
+    /// Rolling-resistance factor on the drum, per wheel [-].
+    pub curvature_factor: [f64; 4],
+}
+
+/// The roller stand's state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RollerState {
+    /// Force of the motor at the drum surface \[N\] (after the lag).
+    pub motor_force_n: f64,
+    /// Sum of the tire forces measured in the last step \[N\].
+    pub measured_tire_force_n: f64,
+}
+
+impl RollerStand {
+    /// Builds the stand for `vehicle`: the driven axles on the drums.
+    pub fn new(vehicle: &MountedVehicle, p: &RollerStandParams) -> Result<Self> {
+        check_range("roller.drum_radius_m", p.drum_radius_m, 0.1, 5.0)?;
+        check_range("roller.base_inertia_kg", p.base_inertia_kg, 10.0, 1e5)?;
+        check_range(
+            "roller.motor_time_constant_ms",
+            p.motor_time_constant_ms,
+            0.1,
+            1000.0,
+        )?;
+        let on_drums = [vehicle.drive.drives_axle(0), vehicle.drive.drives_axle(1)];
+        let veh = &vehicle.vehicle;
+        let mut curvature_factor = [1.0; 4];
+        let mut off_drum_mass = 0.0;
+        for i in 0..4 {
+            let r = veh.dynamic_radius_m[i];
+            if p.drum_curvature {
+                curvature_factor[i] = (1.0 + r / p.drum_radius_m).sqrt();
+            }
+            if !on_drums[i / 2] {
+                off_drum_mass += veh.wheel_inertia_kgm2[i] / (r * r);
+            }
+        }
+        let inertia_setting_kg = p
+            .inertia_setting_kg
+            .unwrap_or(veh.test_mass_kg + off_drum_mass);
+        check_range("roller.inertia_setting_kg", inertia_setting_kg, 100.0, 1e5)?;
+        let mut stand = Self {
+            drum_radius_m: p.drum_radius_m,
+            base_inertia_kg: p.base_inertia_kg,
+            inertia_setting_kg,
+            set_load: veh.road_load,
+            motor_time_constant_s: 1e-3 * p.motor_time_constant_ms,
+            on_drums,
+            curvature_factor,
+        };
+        let calculated = stand.calculated_set_load(vehicle);
+        let (f0, f1, f2) = calculated.wltp();
+        let given = [p.set_f0_n, p.set_f1_n_per_kmh, p.set_f2_n_per_kmh2];
+        if given.iter().any(Option::is_some) && given.iter().any(Option::is_none) {
+            return Err(crate::Error::InvalidParameter {
+                field: "roller.set_f0_n".into(),
+                value: f64::NAN,
+                reason: "give all three set coefficients (set_f0_n, set_f1_n_per_kmh, set_f2_n_per_kmh2) or none".into(),
+            });
+        }
+        stand.set_load = RoadLoad {
+            a_n: p.set_f0_n.unwrap_or(f0),
+            b_n_per_mps: 3.6 * p.set_f1_n_per_kmh.unwrap_or(f1),
+            c_n_per_mps2: 3.6 * 3.6 * p.set_f2_n_per_kmh2.unwrap_or(f2),
+        };
+        Ok(stand)
+    }
+
+    /// The rolling resistance of the wheels on the drums at steady speed `v_mps` \[N\].
+    pub fn drum_rolling_force_n(&self, vehicle: &MountedVehicle, v_mps: f64) -> f64 {
+        let fz = static_and_transfer_loads_n(
+            &vehicle.vehicle.geometry,
+            vehicle.vehicle.test_mass_kg,
+            0.0,
+            0.0,
+        );
+        (0..4)
+            .filter(|&i| self.on_drums[i / 2])
+            .filter_map(|i| {
+                let r = vehicle.radius(i);
+                vehicle.rolling[i].as_ref().map(|rr| {
+                    -rr.torque_nm(&RollingInput {
+                        v_mps,
+                        fz_n: fz[i],
+                        fx_n: 0.0,
+                        r_m: r,
+                        pressure_pa: None,
+                        camber_rad: 0.0,
+                    }) / r
+                        * self.curvature_factor[i]
+                })
+            })
+            .sum()
+    }
+
+    /// The set load a calculated load setting gives: the target road load less the rolling
+    /// resistance on the drums, the latter fitted exactly by a quadratic through 20, 70 and
+    /// 120 km/h (exact for the constant and J2452 rolling-resistance forms).
+    pub fn calculated_set_load(&self, vehicle: &MountedVehicle) -> RoadLoad {
+        let vs = [20.0 / 3.6, 70.0 / 3.6, 120.0 / 3.6];
+        let f = vs.map(|v| self.drum_rolling_force_n(vehicle, v));
+        // Quadratic through three points (Newton's divided differences).
+        let d01 = (f[1] - f[0]) / (vs[1] - vs[0]);
+        let d12 = (f[2] - f[1]) / (vs[2] - vs[1]);
+        let c = (d12 - d01) / (vs[2] - vs[0]);
+        let b = d01 - c * (vs[0] + vs[1]);
+        let a = f[0] - b * vs[0] - c * vs[0] * vs[0];
+        let target = &vehicle.vehicle.road_load;
+        RoadLoad {
+            a_n: target.a_n - a,
+            b_n_per_mps: target.b_n_per_mps - b,
+            c_n_per_mps2: target.c_n_per_mps2 - c,
+        }
+    }
+
+    /// The wheels off the drums stand still.
+    pub(crate) fn initialise(&self, _m: &MountedVehicle, s: &mut MountedState) {
+        for i in 0..4 {
+            if !self.on_drums[i / 2] {
+                s.omega_wheel_radps[i] = 0.0;
+            }
+        }
+        s.stand.roller = RollerState::default();
+    }
+
+    /// Kinetic energy of the wheels on the drums and of the drums' base inertia \[J\].
+    pub(crate) fn kinetic_energy_j(&self, m: &MountedVehicle, s: &MountedState) -> f64 {
+        let mut e = 0.5 * self.base_inertia_kg * s.v_mps * s.v_mps;
+        for i in 0..4 {
+            let w = s.omega_wheel_radps[i];
+            e += 0.5 * m.vehicle.wheel_inertia_kgm2[i] * w * w;
+        }
+        e
+    }
+
+    /// Advances the wheels on the drums, the drums and the motor by `dt` \[s\].
+    pub(crate) fn step_corners(
+        &self,
+        m: &MountedVehicle,
+        s: &mut MountedState,
+        cmd: &VehicleCommand,
+        surfaces: &CornerSurfaces,
+        dt: f64,
+        sig: &mut StepSignals,
+    ) {
+        let v = s.v_mps;
+        let mut fz =
+            static_and_transfer_loads_n(&m.vehicle.geometry, m.vehicle.test_mass_kg, 0.0, 0.0);
+        let mu = surfaces.mu_at(v);
+        let caps = m.brakes.capacities_nm(cmd.brake);
+        let mut fx_total = 0.0;
+        let mut wheel_avg = [0.0; 4];
+        let mut hub_power = 0.0;
+        for i in 0..4 {
+            fz[i] = (fz[i] + cmd.load_offsets_n[i]).max(0.0);
+            if !self.on_drums[i / 2] {
+                continue;
+            }
+            let r = m.radius(i);
+            let slip_speed = s.omega_wheel_radps[i] * r - v;
+            let slip = m.transient.slip(s.deflection_m[i]);
+            sig.slip[i] = slip;
+            sig.fx_n[i] = m.tires[i].fx_n(&TireInput::new(slip, fz[i]).with_mu(mu[i]))
+                + m.transient.damping_force_n(slip_speed, v) * f64::from(u8::from(fz[i] > 0.0));
+            let rr_torque = m.rolling[i].as_ref().map_or(0.0, |rr| {
+                rr.torque_nm(&RollingInput {
+                    v_mps: s.omega_wheel_radps[i] * r,
+                    fz_n: fz[i],
+                    fx_n: sig.fx_n[i],
+                    r_m: r,
+                    pressure_pa: None,
+                    camber_rad: 0.0,
+                }) * self.curvature_factor[i]
+            });
+            let j_w = m.vehicle.wheel_inertia_kgm2[i];
+            let w0 = s.omega_wheel_radps[i];
+            let others = sig.hub_torque_nm[i] - sig.fx_n[i] * r + rr_torque;
+            let (w1, t_b, holding) = braked_body(j_w, w0, others, caps[i], dt);
+            s.omega_wheel_radps[i] = w1;
+            s.brake_holding[i] = holding;
+            sig.brake_torque_nm[i] = t_b;
+            let w_avg = 0.5 * (w0 + w1);
+            wheel_avg[i] = w_avg;
+            s.energy.brake_loss_j += t_b * w_avg * dt;
+            s.energy.rolling_loss_j += -rr_torque * w_avg * dt;
+            hub_power += sig.hub_torque_nm[i] * w_avg;
+            fx_total += sig.fx_n[i];
+        }
+        sig.fz_n = fz;
+        s.energy.wheel_work_positive_j += hub_power.max(0.0) * dt;
+
+        // The motor: inertia simulation from last step's measured tire force.
+        let r_state = &mut s.stand.roller;
+        let f_set = self
+            .set_load
+            .force_n(v, 0.0, cmd.grade_rad, self.inertia_setting_kg);
+        let a_target = (r_state.measured_tire_force_n - f_set) / self.inertia_setting_kg;
+        let demand = r_state.measured_tire_force_n - self.base_inertia_kg * a_target;
+        let lag = dt / (self.motor_time_constant_s + dt);
+        r_state.motor_force_n += lag * (demand - r_state.motor_force_n);
+        let v1 = v + dt * (fx_total - r_state.motor_force_n) / self.base_inertia_kg;
+        let v_avg = 0.5 * (v + v1);
+        s.energy.dyno_absorbed_j += r_state.motor_force_n * v_avg * dt;
+        r_state.measured_tire_force_n = fx_total;
+        sig.road_force_n = f_set;
+        for i in 0..4 {
+            if self.on_drums[i / 2] {
+                s.energy.slip_loss_j += sig.fx_n[i] * (wheel_avg[i] * m.radius(i) - v_avg) * dt;
+            }
+            sig.dyno.speed_radps[i] = v1 / self.drum_radius_m;
+            sig.dyno.torque_nm[i] = r_state.motor_force_n;
+        }
+        s.v_mps = v1;
+        s.a_mps2 = (v1 - v) / dt;
+        s.x_m += v1 * dt;
+        s.t_s += dt;
+
+        for i in 0..4 {
+            if self.on_drums[i / 2] {
+                let slip_speed = s.omega_wheel_radps[i] * m.radius(i) - s.v_mps;
+                s.deflection_m[i] =
+                    m.transient
+                        .advance_deflection(s.deflection_m[i], slip_speed, s.v_mps, dt);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calculated_set_load_takes_out_the_drum_rolling_resistance() {
+        let v = MountedVehicle::reference().expect("valid");
+        let roller = RollerStand::new(&v, &RollerStandParams::default()).expect("valid");
+        // Reference car, FWD: front static load 0.61·1450·9.81 = 8677 N; c_rr 0.008 on the
+        // flat = 69.4 N; on a 48-inch drum ×√(1 + 0.3062/0.6096) = ×1.2259 → 85.1 N.
+        let front_n = 0.61 * 1450.0 * 9.81;
+        let drum = 0.008 * front_n * (1.0 + 0.3062 / 0.6096f64).sqrt();
+        assert!(
+            (roller.drum_rolling_force_n(&v, 20.0) - drum).abs() < 0.5,
+            "{drum}"
+        );
+        assert!((roller.set_load.a_n - (120.0 - drum)).abs() < 0.5);
+        assert!((roller.set_load.b_n_per_mps - 3.6 * 0.30).abs() < 1e-9);
+        // Inertia setting: 1450 kg + 2·0.83/0.3085² (rear wheels standing) = 1467.4 kg.
+        let expect = 1450.0 + 2.0 * 0.83 / (0.3085 * 0.3085);
+        assert!((roller.inertia_setting_kg - expect).abs() < 0.01);
+    }
+}
