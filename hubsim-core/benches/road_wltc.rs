@@ -5,7 +5,7 @@
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
 use hubsim_core::mounting::vehicle::MountedVehicle;
-use hubsim_core::run::{run_road_cycle, RunSettings};
+use hubsim_core::run::{run_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 fn main() {
@@ -20,7 +20,7 @@ fn wltc_class3b_road_1ms(bencher: divan::Bencher) {
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let settings = RunSettings::default();
     bencher.bench_local(|| {
-        run_road_cycle(&vehicle, &driver, &cycle, &surfaces, &settings)
+        run_cycle(&vehicle, &driver, &cycle, &surfaces, &settings)
             .summary
             .distance_m
     });

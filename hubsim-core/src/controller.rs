@@ -15,7 +15,9 @@
 //! * the virtual vehicle `m·dv/dt = ΣFx − (F_road(v) − ΣF_rr)`: the stand supplies the wheel's
 //!   rotational mass, the tire's rolling resistance (at the virtual wheel) and the rest of the
 //!   road load from f0–f2 (on the virtual body) — nothing counted twice;
-//! * normal loads quasi-static (static split, weight transfer, grade) plus offsets.
+//! * normal loads from the same pitch–heave body model as on the road
+//!   ([`crate::vehicle::body`], bumps included), or quasi-statically (static split, weight
+//!   transfer, grade) if the body model says so, plus the operator's offsets.
 //!
 //! Outputs: set-point `ω_sim`; feed-forward `J_dyno·dω_sim/dt − T_hub`, the torque the dyno must
 //! apply so that its rotor follows the virtual wheel. A "rigid" option removes the slip (the
@@ -34,6 +36,7 @@ use crate::dyno::DynoParams;
 use crate::rolling_resistance::{RollingInput, RollingResistance};
 use crate::tire::{LongitudinalTire, Tire, TireInput};
 use crate::units::rpm_to_radps;
+use crate::vehicle::body::{self, BodyModel, BodyParams, BodyState, Bump};
 use crate::vehicle::{static_and_transfer_loads_n, Vehicle};
 use crate::wheel::TransientSlipParams;
 
@@ -86,6 +89,10 @@ pub struct Controller {
     pub fault_hold_s: f64,
     /// Ramp-down rate [rpm/s].
     pub ramp_down_rpm_per_s: f64,
+    /// The virtual body on its suspension.
+    pub body: BodyParams,
+    /// Bumps on the virtual road.
+    pub bumps: Vec<Bump>,
 }
 
 /// The controller's state (plain numbers).
@@ -113,6 +120,8 @@ pub struct ControllerState {
     pub ramping_down: bool,
     /// Set-points of the last step [rad/s].
     pub setpoint_radps: [f64; 4],
+    /// The virtual body's pitch and heave.
+    pub body: BodyState,
 }
 
 /// Measurements and operator conditions for one step.
@@ -150,6 +159,8 @@ pub struct ControllerOutput {
     pub rejected: [bool; 4],
     /// The set-point or torque of this corner was limited to what the dyno can do.
     pub limited: [bool; 4],
+    /// By how much the request exceeded each limit.
+    pub excess: [crate::dyno::DynoLimits; 4],
     /// The controller is ramping down.
     pub ramping_down: bool,
 }
@@ -176,6 +187,8 @@ impl Controller {
             max_hub_torque_nm: 3.0 * dyno.peak_torque_nm,
             fault_hold_s: 0.1,
             ramp_down_rpm_per_s: 600.0,
+            body: BodyParams::reference(),
+            bumps: Vec::new(),
         })
     }
 
@@ -251,8 +264,24 @@ impl Controller {
         // 2. The virtual vehicle and wheels.
         let r = self.vehicle.dynamic_radius_m;
         let mass = self.vehicle.test_mass_kg;
-        let mut fz =
-            static_and_transfer_loads_n(&self.vehicle.geometry, mass, s.a_mps2, input.grade_rad);
+        let geometry = &self.vehicle.geometry;
+        let mut fz = match self.body.model {
+            BodyModel::QuasiStatic => {
+                static_and_transfer_loads_n(geometry, mass, s.a_mps2, input.grade_rad)
+            }
+            BodyModel::PitchHeave => {
+                let (f, r) = body::axle_loads_n(
+                    &self.body,
+                    geometry,
+                    mass,
+                    &s.body,
+                    s.x_m,
+                    s.v_mps,
+                    &self.bumps,
+                );
+                [0.5 * f, 0.5 * f, 0.5 * r, 0.5 * r]
+            }
+        };
         for i in 0..4 {
             fz[i] = (fz[i] + input.load_offsets_n[i]).max(0.0);
         }
@@ -377,6 +406,21 @@ impl Controller {
             }
         }
         s.x_m += s.v_mps * dt_s;
+        if self.body.model == BodyModel::PitchHeave {
+            let f = fz[0] + fz[1] - input.load_offsets_n[0] - input.load_offsets_n[1];
+            let r = fz[2] + fz[3] - input.load_offsets_n[2] - input.load_offsets_n[3];
+            let fx_total: f64 = out.fx_n.iter().sum();
+            body::step(
+                &self.body,
+                geometry,
+                mass,
+                &mut s.body,
+                (f, r),
+                fx_total,
+                input.grade_rad,
+                dt_s,
+            );
+        }
 
         // 3. Set-points and feed-forward within the dynos' limits.
         for i in 0..4 {
@@ -386,6 +430,8 @@ impl Controller {
             let rate = (target - s.setpoint_radps[i]) / dt_s;
             let sp = if rate.abs() > alpha_max {
                 out.limited[i] = true;
+                out.excess[i].acceleration_excess_rpm_per_s =
+                    crate::units::radps_to_rpm(rate.abs() - alpha_max);
                 s.setpoint_radps[i] + alpha_max.copysign(rate) * dt_s
             } else {
                 target
@@ -402,6 +448,11 @@ impl Controller {
             let t_max = d.torque_limit_nm(sp);
             out.torque_nm[i] = if t.abs() > t_max {
                 out.limited[i] = true;
+                if t_max < d.peak_torque_nm {
+                    out.excess[i].power_excess_nm = t.abs() - t_max;
+                } else {
+                    out.excess[i].torque_excess_nm = t.abs() - t_max;
+                }
                 t_max.copysign(t)
             } else {
                 t

@@ -36,32 +36,39 @@ pub struct DynoParams {
 
 impl DynoParams {
     /// DOMAIN.md §4: a 223 kW machine with an 8.8 kg·m² rotor, 8109 N·m peak torque and
-    /// 8800 rpm/s peak acceleration; drive time constant 8 ms (assumed, so that 100 % tractive
-    /// effort is reached in well under 25 ms… of a step: 95 % in 24 ms); speed-loop gains
-    /// assumed for a 20 Hz bandwidth.
+    /// 8800 rpm/s peak acceleration. Assumed (typical for an induction machine of this size; not
+    /// from a data sheet): drive torque time constant 4 ms (95 % of a step in 12 ms, within the
+    /// 25 ms of a good hub dyno), speed loop tuned for 20 Hz.
     pub fn heavy_223kw() -> Self {
-        Self {
-            rotor_inertia_kgm2: 8.8,
-            peak_torque_nm: 8109.0,
-            peak_power_kw: 223.0,
-            max_acceleration_rpm_per_s: 8800.0,
-            torque_time_constant_s: 0.008,
-            speed_kp_nms: 2.0 * std::f64::consts::PI * 20.0 * 8.8,
-            speed_ki_nm: 2.0 * std::f64::consts::PI * 20.0 * 8.8 * 2.0 * std::f64::consts::PI * 4.0,
-        }
+        Self::with_drive(8.8, 8109.0, 223.0, 8800.0, 0.004, 20.0)
     }
 
     /// DOMAIN.md §4: a 330 kW permanent-magnet machine with a 1.0 kg·m² rotor, 4200 N·m and
-    /// 38 000 rpm/s; the same assumed drive time constant and speed-loop bandwidth.
+    /// 38 000 rpm/s. Assumed (typical for a PM drive): torque time constant 1 ms (95 % in
+    /// 3 ms), speed loop tuned for 60 Hz (the flange mode is at 440 Hz).
     pub fn light_330kw() -> Self {
+        Self::with_drive(1.0, 4200.0, 330.0, 38_000.0, 0.001, 60.0)
+    }
+
+    /// A dyno whose speed loop is tuned for a bandwidth of `bandwidth_hz`:
+    /// `kp = 2π·f·J`, `ki = kp·2π·f/5` (integral corner a fifth of the bandwidth).
+    pub fn with_drive(
+        rotor_inertia_kgm2: f64,
+        peak_torque_nm: f64,
+        peak_power_kw: f64,
+        max_acceleration_rpm_per_s: f64,
+        torque_time_constant_s: f64,
+        bandwidth_hz: f64,
+    ) -> Self {
+        let w = 2.0 * std::f64::consts::PI * bandwidth_hz;
         Self {
-            rotor_inertia_kgm2: 1.0,
-            peak_torque_nm: 4200.0,
-            peak_power_kw: 330.0,
-            max_acceleration_rpm_per_s: 38_000.0,
-            torque_time_constant_s: 0.008,
-            speed_kp_nms: 2.0 * std::f64::consts::PI * 20.0 * 1.0,
-            speed_ki_nm: 2.0 * std::f64::consts::PI * 20.0 * 1.0 * 2.0 * std::f64::consts::PI * 4.0,
+            rotor_inertia_kgm2,
+            peak_torque_nm,
+            peak_power_kw,
+            max_acceleration_rpm_per_s,
+            torque_time_constant_s,
+            speed_kp_nms: w * rotor_inertia_kgm2,
+            speed_ki_nm: w * rotor_inertia_kgm2 * w / 5.0,
         }
     }
 
@@ -218,20 +225,24 @@ mod tests {
 
     #[test]
     fn torque_response_within_25_ms() {
-        // A torque step: the lag of 8 ms reaches 95 % in 3τ = 24 ms (under the 25 ms of a good
-        // hub dyno, DOMAIN.md §4).
-        let p = DynoParams::light_330kw();
-        let mut s = DynoState {
-            omega_radps: 50.0,
-            ..DynoState::default()
-        };
-        let dt = 1e-4;
-        let mut t = 0.0;
-        while s.torque_nm < 0.95 * 1000.0 {
-            step_rotor(&p, &mut s, 1000.0, -1000.0, dt);
-            t += dt;
+        // A torque step: a first-order lag reaches 95 % in 3τ: 3 ms (light) and 12 ms (heavy),
+        // both under the 25 ms of a good hub dyno (DOMAIN.md §4).
+        for (p, expect) in [
+            (DynoParams::light_330kw(), 0.003),
+            (DynoParams::heavy_223kw(), 0.012),
+        ] {
+            let mut s = DynoState {
+                omega_radps: 50.0,
+                ..DynoState::default()
+            };
+            let dt = 1e-5;
+            let mut t = 0.0;
+            while s.torque_nm < 0.95 * 1000.0 {
+                step_rotor(&p, &mut s, 1000.0, -1000.0, dt);
+                t += dt;
+            }
+            assert!(t < 0.025 && (t - expect).abs() < 0.02 * expect, "{t} s");
         }
-        assert!(t < 0.025 && t > 0.020, "{t} s");
     }
 
     #[test]

@@ -5,6 +5,7 @@ use crate::cycle::DriveCycle;
 use crate::driver::{Driver, DriverInput, DriverState};
 use crate::mounting::energy::EnergyAccount;
 use crate::mounting::vehicle::{MountedState, MountedVehicle, VehicleCommand};
+use crate::mounting::Ground;
 use crate::surface::{CornerSurfaces, Surface};
 use crate::timeline::{LoadOffsetChange, Timeline};
 use crate::units::radps_to_rpm;
@@ -88,11 +89,19 @@ pub struct Sample {
     pub fx_n: [f64; 4],
     /// Normal load per wheel \[N\].
     pub fz_n: [f64; 4],
+    /// Hub stand: the speed set-point per dyno \[rpm\].
+    pub dyno_setpoint_rpm: [f64; 4],
+    /// Hub stand: the rotor speed per dyno \[rpm\] (roller: the drum's).
+    pub dyno_rpm: [f64; 4],
+    /// Hub stand: the virtual wheel's speed less the rotor's \[rpm\].
+    pub dyno_tracking_error_rpm: [f64; 4],
+    /// Drive torque per dyno [N·m] (roller: the motor force at the drum surface \[N\]).
+    pub dyno_torque_nm: [f64; 4],
 }
 
 impl Sample {
     /// Column names with units, in the order of [`Sample::values`].
-    pub const COLUMNS: [&'static str; 32] = [
+    pub const COLUMNS: [&'static str; 48] = [
         "t_s",
         "v_target_kmh",
         "v_kmh",
@@ -125,11 +134,37 @@ impl Sample {
         "fz_fr_n",
         "fz_rl_n",
         "fz_rr_n",
+        "dyno_setpoint_fl_rpm",
+        "dyno_setpoint_fr_rpm",
+        "dyno_setpoint_rl_rpm",
+        "dyno_setpoint_rr_rpm",
+        "dyno_fl_rpm",
+        "dyno_fr_rpm",
+        "dyno_rl_rpm",
+        "dyno_rr_rpm",
+        "dyno_tracking_error_fl_rpm",
+        "dyno_tracking_error_fr_rpm",
+        "dyno_tracking_error_rl_rpm",
+        "dyno_tracking_error_rr_rpm",
+        "dyno_torque_fl_nm",
+        "dyno_torque_fr_nm",
+        "dyno_torque_rl_nm",
+        "dyno_torque_rr_nm",
     ];
 
+    /// How many of [`Sample::COLUMNS`] a mounting fills: the road has no dynos (32), the
+    /// stands all 48.
+    pub fn columns_for(road: bool) -> usize {
+        if road {
+            32
+        } else {
+            48
+        }
+    }
+
     /// The values in the order of [`Sample::COLUMNS`].
-    pub fn values(&self) -> [f64; 32] {
-        let mut v = [0.0; 32];
+    pub fn values(&self) -> [f64; 48] {
+        let mut v = [0.0; 48];
         v[..12].copy_from_slice(&[
             self.t_s,
             self.v_target_kmh,
@@ -149,7 +184,100 @@ impl Sample {
         v[20..24].copy_from_slice(&self.slip);
         v[24..28].copy_from_slice(&self.fx_n);
         v[28..32].copy_from_slice(&self.fz_n);
+        v[32..36].copy_from_slice(&self.dyno_setpoint_rpm);
+        v[36..40].copy_from_slice(&self.dyno_rpm);
+        v[40..44].copy_from_slice(&self.dyno_tracking_error_rpm);
+        v[44..48].copy_from_slice(&self.dyno_torque_nm);
         v
+    }
+}
+
+/// A stretch of time in which a dyno ran on one of its limits: the stand kept running on the
+/// limit, so the test differed from the road there.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DynoLimitEvent {
+    /// Corner (`FL`, `FR`, `RL`, `RR`).
+    pub corner: &'static str,
+    /// `torque`, `power` or `acceleration`.
+    pub limit: &'static str,
+    /// Start \[s\].
+    pub start_s: f64,
+    /// End \[s\].
+    pub end_s: f64,
+    /// Largest excess of the request over the limit (N·m for torque and power, rpm/s for
+    /// acceleration).
+    pub max_excess: f64,
+    /// Unit of `max_excess`.
+    pub unit: &'static str,
+}
+
+/// Events closer than this are one event \[s\].
+const LIMIT_EVENT_GAP_S: f64 = 0.1;
+
+/// Collects limit events per corner and kind, merging those less than
+/// [`LIMIT_EVENT_GAP_S`] apart.
+#[derive(Debug, Default)]
+struct LimitLog {
+    open: [[Option<DynoLimitEvent>; 3]; 4],
+    done: Vec<DynoLimitEvent>,
+}
+
+impl LimitLog {
+    const CORNERS: [&'static str; 4] = ["FL", "FR", "RL", "RR"];
+    const KINDS: [(&'static str, &'static str); 3] = [
+        ("torque", "N·m"),
+        ("power", "N·m"),
+        ("acceleration", "rpm/s"),
+    ];
+
+    fn record(&mut self, t_s: f64, limits: &[crate::dyno::DynoLimits; 4]) {
+        for (c, l) in limits.iter().enumerate() {
+            let excess = [
+                l.torque_excess_nm,
+                l.power_excess_nm,
+                l.acceleration_excess_rpm_per_s,
+            ];
+            for (k, &x) in excess.iter().enumerate() {
+                let slot = &mut self.open[c][k];
+                if x > 0.0 {
+                    match slot {
+                        Some(e) => {
+                            e.end_s = t_s;
+                            e.max_excess = e.max_excess.max(x);
+                        }
+                        None => {
+                            *slot = Some(DynoLimitEvent {
+                                corner: Self::CORNERS[c],
+                                limit: Self::KINDS[k].0,
+                                start_s: t_s,
+                                end_s: t_s,
+                                max_excess: x,
+                                unit: Self::KINDS[k].1,
+                            })
+                        }
+                    }
+                } else if slot
+                    .as_ref()
+                    .is_some_and(|e| t_s - e.end_s > LIMIT_EVENT_GAP_S)
+                {
+                    if let Some(e) = slot.take() {
+                        self.done.push(e);
+                    }
+                }
+            }
+        }
+    }
+
+    fn finish(mut self) -> Vec<DynoLimitEvent> {
+        for c in self.open.iter_mut() {
+            for slot in c.iter_mut() {
+                if let Some(e) = slot.take() {
+                    self.done.push(e);
+                }
+            }
+        }
+        self.done.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+        self.done
     }
 }
 
@@ -227,6 +355,18 @@ pub struct RunSummary {
     pub suspension_damping_loss_j: f64,
     /// True if the simulation faulted (non-finite state, frozen).
     pub fault: bool,
+    /// The mounting (`road`, `roller`, `hub`).
+    pub stand: &'static str,
+    /// Hub stand: the largest difference between the virtual wheel's speed and the dyno rotor's
+    /// \[rpm\] (`None` elsewhere).
+    pub dyno_tracking_error_max_rpm: Option<f64>,
+    /// Hub stand: when, where, which limit and by how much the dynos could not do what the
+    /// controller model asked.
+    pub dyno_limit_events: Vec<DynoLimitEvent>,
+    /// Hub stand: measurements the controller rejected (NaN, infinite, implausible).
+    pub controller_rejected_measurements: u64,
+    /// Hub stand: the controller ramped the dynos down after a measurement fault.
+    pub controller_ramped_down: bool,
 }
 
 /// Surface changes under chosen wheels, by time or distance, applied as the run reaches them.
@@ -315,14 +455,14 @@ pub enum Excitation<'a> {
 }
 
 /// Drives `vehicle` over `cycle` on a road with `surfaces`, from rest.
-pub fn run_road_cycle(
+pub fn run_cycle(
     vehicle: &MountedVehicle,
     driver: &Driver,
     cycle: &DriveCycle,
     surfaces: &CornerSurfaces,
     settings: &RunSettings,
 ) -> RunResult {
-    run_road(
+    run_mounting(
         vehicle,
         Excitation::Cycle { driver, cycle },
         surfaces,
@@ -333,7 +473,7 @@ pub fn run_road_cycle(
 }
 
 /// Runs the road mounting under an excitation, with surface changes and load offsets.
-pub fn run_road(
+pub fn run_mounting(
     vehicle: &MountedVehicle,
     excitation: Excitation,
     surfaces: &CornerSurfaces,
@@ -377,6 +517,9 @@ pub fn run_road(
         Excitation::Timeline { .. } => (0.0, f64::NAN),
     };
     let mut offsets = [0.0; 4];
+    let mut limit_log = LimitLog::default();
+    let mut tracking_max_rpm: f64 = 0.0;
+    let on_hub = matches!(vehicle.ground, Ground::Hub(_));
     for k in 0..steps {
         let t = t0 + k as f64 * dt;
         schedule.apply(&mut applied, t - t0, state.x_m, &mut surfaces);
@@ -426,6 +569,14 @@ pub fn run_road(
         engine_positive_j += (state.energy.engine_work_j - e_before).max(0.0);
         if matches!(excitation, Excitation::Timeline { .. }) {
             hub_trace.push(sig.hub_torque_nm[0] + sig.hub_torque_nm[2]);
+        }
+        let mut tracking_rpm = [0.0; 4];
+        if on_hub {
+            limit_log.record(state.t_s, &sig.dyno.limits);
+            for i in 0..4 {
+                tracking_rpm[i] = radps_to_rpm(sig.dyno.target_radps[i] - sig.dyno.speed_radps[i]);
+                tracking_max_rpm = tracking_max_rpm.max(tracking_rpm[i].abs());
+            }
         }
         if state.v_mps > 1.0 {
             for s in sig.slip {
@@ -495,6 +646,10 @@ pub fn run_road(
                 slip: sig.slip,
                 fx_n: sig.fx_n,
                 fz_n: sig.fz_n,
+                dyno_setpoint_rpm: sig.dyno.setpoint_radps.map(radps_to_rpm),
+                dyno_rpm: sig.dyno.speed_radps.map(radps_to_rpm),
+                dyno_tracking_error_rpm: tracking_rpm,
+                dyno_torque_nm: sig.dyno.torque_nm,
             });
         }
         v_target = v_next;
@@ -546,7 +701,7 @@ pub fn run_road(
         },
         trace_violations: violations,
         wheel_work_positive_j: state.energy.wheel_work_positive_j,
-        slip_loss_j: state.energy.slip_loss_j,
+        slip_loss_j: state.energy.slip_loss_j + state.energy.simulated_slip_loss_j,
         max_abs_slip,
         energy: state.energy,
         energy_balance_residual_j: residual,
@@ -555,6 +710,15 @@ pub fn run_road(
         damping_ratio: oscillation.map(|o| o.damping_ratio),
         suspension_damping_loss_j: state.body.damping_loss_j,
         fault: state.fault,
+        stand: match vehicle.ground {
+            Ground::Road => "road",
+            Ground::Roller(_) => "roller",
+            Ground::Hub(_) => "hub",
+        },
+        dyno_tracking_error_max_rpm: on_hub.then_some(tracking_max_rpm),
+        dyno_limit_events: limit_log.finish(),
+        controller_rejected_measurements: state.stand.hub.controller.fault_count,
+        controller_ramped_down: state.stand.hub.controller.ramping_down,
     };
     RunResult {
         samples,

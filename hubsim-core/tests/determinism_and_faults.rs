@@ -4,7 +4,7 @@
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
 use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
-use hubsim_core::run::{run_road_cycle, RunSettings};
+use hubsim_core::run::{run_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 fn bits(s: &hubsim_core::mounting::vehicle::MountedState) -> Vec<u64> {
@@ -26,7 +26,7 @@ fn the_same_inputs_give_bit_identical_results() {
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("us06").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
-    let a = run_road_cycle(
+    let a = run_cycle(
         &vehicle,
         &driver,
         &cycle,
@@ -34,7 +34,7 @@ fn the_same_inputs_give_bit_identical_results() {
         &RunSettings::default(),
     );
     let b = std::thread::spawn(move || {
-        run_road_cycle(
+        run_cycle(
             &vehicle,
             &driver,
             &cycle,

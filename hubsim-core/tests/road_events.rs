@@ -3,7 +3,7 @@
 //! rear; load offsets move load between wheels; a traction pitch lifts the nose.
 
 use hubsim_core::mounting::vehicle::MountedVehicle;
-use hubsim_core::run::{run_road, Excitation, RunSettings, SurfaceSchedule};
+use hubsim_core::run::{run_mounting, Excitation, RunSettings, SurfaceSchedule};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 use hubsim_core::timeline::{LoadOffsetChange, Timeline, TimelineCommand, TimelineEvent};
 use hubsim_core::vehicle::body::Bump;
@@ -54,7 +54,7 @@ fn split_mu_low_wheel_spins_the_other_grips() {
         output_interval_s: 0.01,
         ..RunSettings::default()
     };
-    let r = run_road(
+    let r = run_mounting(
         &vehicle,
         ex,
         &CornerSurfaces::uniform(dry),
@@ -113,7 +113,7 @@ fn bump_loads_front_then_rear_a_wheelbase_later() {
         output_interval_s: 0.001,
         ..RunSettings::default()
     };
-    let r = run_road(
+    let r = run_mounting(
         &vehicle,
         ex,
         &CornerSurfaces::uniform(Surface::constant(0.85)),
@@ -157,7 +157,7 @@ fn load_offsets_move_load_and_traction_lifts_the_nose() {
         output_interval_s: 0.01,
         ..RunSettings::default()
     };
-    let r = run_road(
+    let r = run_mounting(
         &vehicle,
         ex,
         &CornerSurfaces::uniform(Surface::constant(0.85)),

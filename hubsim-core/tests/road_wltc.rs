@@ -6,7 +6,7 @@
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
 use hubsim_core::mounting::vehicle::MountedVehicle;
-use hubsim_core::run::{run_road_cycle, RunSettings};
+use hubsim_core::run::{run_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 #[test]
@@ -15,7 +15,7 @@ fn wltc_class3b_on_the_road() {
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
-    let result = run_road_cycle(
+    let result = run_cycle(
         &vehicle,
         &driver,
         &cycle,
@@ -93,7 +93,7 @@ fn run_with(powertrain: hubsim_core::powertrain::PowertrainParams) -> hubsim_cor
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
-    run_road_cycle(
+    run_cycle(
         &vehicle,
         &driver,
         &cycle,

@@ -6,7 +6,7 @@
 use hubsim_core::cycle::DriveCycle;
 use hubsim_core::driver::DriverParams;
 use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
-use hubsim_core::run::{run_road_cycle, RunSettings};
+use hubsim_core::run::{run_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 
 #[test]
@@ -74,7 +74,7 @@ fn launch_from_rest_is_smooth() {
         output_interval_s: 0.01,
         ..RunSettings::default()
     };
-    let r = run_road_cycle(&vehicle, &driver, &cycle, &surfaces, &settings);
+    let r = run_cycle(&vehicle, &driver, &cycle, &surfaces, &settings);
     let samples = &r.samples;
     let min_v = samples
         .iter()

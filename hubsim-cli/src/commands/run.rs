@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use hubsim_core::driver::Driver;
 use hubsim_core::mounting::vehicle::MountedVehicle;
-use hubsim_core::run::{run_road, Excitation, RunResult, RunSettings, Sample, SurfaceSchedule};
+use hubsim_core::run::{run_mounting, Excitation, RunResult, RunSettings, Sample, SurfaceSchedule};
 use hubsim_core::scenario::Stand;
 use hubsim_core::surface::SurfaceLibrary;
 use hubsim_core::timeline::{corner_indices, Timeline, TimelineCommand};
@@ -70,7 +70,7 @@ impl RoadSetup {
                 cycle: &self.cycle,
             },
         };
-        run_road(
+        run_mounting(
             &self.vehicle,
             excitation,
             &self.surfaces,

@@ -20,14 +20,14 @@
 //! controller follows them. The controller uses the measurement of the end of the previous step
 //! (one step of delay, as on a real stand).
 //!
-//! The flange mode is stiff (`√(k_f·(1/J_hub + 1/J_rotor))`, 1.24 krad/s for the defaults with
+//! The flange mode is stiff (`√(k_f·(1/J_hub + 1/J_rotor))`, 2.77 krad/s for the defaults with
 //! the light dyno), so the hub–flange–rotor part is integrated in sub-steps (semi-implicit Euler,
 //! `ω·dt_sub ≤ 0.5`) within the plant step; the shaft torque is held over the step, as every
 //! coupling force of the mountings is.
 //!
 //! Assumed defaults (typical, not from a data sheet; the scenario can set each): `J_hub`
-//! 0.15 kg·m² (hub, brake disc, adapter plate), `k_f` 200 kN·m/rad for flange and adapter
-//! together, `c_f` 15 N·m·s/rad (ζ ≈ 0.05 of the flange mode), noise 0.5 N·m standard deviation
+//! 0.15 kg·m² (hub, brake disc, adapter plate), `k_f` 1 MN·m/rad for flange and adapter
+//! together, `c_f` 36 N·m·s/rad (ζ ≈ 0.05 of the flange mode), noise 0.5 N·m standard deviation
 //! (≈ 0.01 % of a 5 kN·m flange), filter 0.5 ms.
 
 use serde::Deserialize;
@@ -86,16 +86,19 @@ fn hub_inertia() -> f64 {
     0.15
 }
 fn flange_stiffness() -> f64 {
-    2.0e5
+    1.0e6
 }
 fn flange_damping() -> f64 {
-    15.0
+    36.0
 }
 fn noise() -> f64 {
     0.5
 }
 fn filter_ms() -> f64 {
     0.5
+}
+fn yes() -> bool {
+    true
 }
 fn fault_hold() -> f64 {
     0.1
@@ -114,10 +117,10 @@ pub struct HubStandParams {
     /// Inertia of what turns with the hub upstream of the flange [kg·m²] (default 0.15).
     #[serde(default = "hub_inertia")]
     pub hub_inertia_kgm2: f64,
-    /// Torsional stiffness of flange and adapter [N·m/rad] (default 2e5).
+    /// Torsional stiffness of flange and adapter [N·m/rad] (default 1e6).
     #[serde(default = "flange_stiffness")]
     pub flange_stiffness_nm_per_rad: f64,
-    /// Their damping [N·m·s/rad] (default 15).
+    /// Their damping [N·m·s/rad] (default 36).
     #[serde(default = "flange_damping")]
     pub flange_damping_nms_per_rad: f64,
     /// Standard deviation of the flange's measurement noise [N·m] (default 0.5).
@@ -138,6 +141,11 @@ pub struct HubStandParams {
     /// `road_load_torque` (torque mode with inertia compensation, no slip).
     #[serde(default)]
     pub mode: HubMode,
+    /// Lead the torque feed-forward by the drive's time constant plus one step (the measured
+    /// torque in it is one step old), default true. Without it the light dyno's driveline mode
+    /// on a tip-in is 0.8 % low in frequency and 6 % low in damping, with it 0.4 % and +4 %.
+    #[serde(default = "yes")]
+    pub lag_compensation: bool,
     /// Time without a good measurement before the controller ramps down \[s\] (default 0.1).
     #[serde(default = "fault_hold")]
     pub fault_hold_s: f64,
@@ -158,6 +166,7 @@ impl Default for HubStandParams {
             simulated_inertia_kgm2: None,
             damping_nms_per_rad: 0.0,
             mode: HubMode::WheelSlip,
+            lag_compensation: true,
             fault_hold_s: fault_hold(),
             ramp_down_rpm_per_s: ramp_down(),
         }
@@ -194,6 +203,8 @@ pub struct HubStand {
     pub torque_noise_nm: f64,
     /// Filter time constant \[s\].
     pub torque_filter_s: f64,
+    /// Lead the feed-forward by the drive's time constant and the measurement's delay.
+    pub lag_compensation: bool,
 }
 
 /// The hub stand's state (plain numbers).
@@ -208,6 +219,8 @@ pub struct HubState {
     /// The flange measurement after noise and filter [N·m] — what the controller reads next
     /// step. (A test may overwrite it to inject faults.)
     pub measured_torque_nm: [f64; 4],
+    /// The feed-forward of the last step [N·m].
+    pub last_feed_forward_nm: [f64; 4],
     /// State of the noise generator (xorshift64*).
     pub noise_state: u64,
 }
@@ -275,6 +288,8 @@ impl HubStand {
             max_hub_torque_nm: 3.0 * peak,
             fault_hold_s: p.fault_hold_s,
             ramp_down_rpm_per_s: p.ramp_down_rpm_per_s,
+            body: vehicle.body,
+            bumps: vehicle.bumps.clone(),
         };
         Ok(Self {
             controller,
@@ -284,6 +299,7 @@ impl HubStand {
             flange_damping_nms_per_rad: p.flange_damping_nms_per_rad,
             torque_noise_nm: p.torque_noise_nm,
             torque_filter_s: 1e-3 * p.torque_filter_ms,
+            lag_compensation: p.lag_compensation,
         })
     }
 
@@ -401,16 +417,35 @@ impl HubStand {
                 }
                 (t.clamp(-t_max, t_max), l)
             } else {
+                // Lag compensation: the drive's torque follows its demand with the time constant
+                // τ, and the measured torque in the feed-forward is one step old, so the
+                // feed-forward is sent ahead by (τ + dt)·dT_ff/dt.
+                let ff = out.torque_nm[i];
+                let lead_s = if self.lag_compensation {
+                    self.dynos[i].torque_time_constant_s + dt
+                } else {
+                    0.0
+                };
+                let lead = lead_s * (ff - h.last_feed_forward_nm[i]) / dt;
+                h.last_feed_forward_nm[i] = ff;
                 drive_demand(
                     &self.dynos[i],
                     &mut h.dyno[i],
                     out.speed_setpoint_radps[i],
-                    out.torque_nm[i],
+                    ff + lead,
                     dt,
                 )
             };
             demand[i] = d;
-            sig.dyno.limits[i] = limits;
+            // What the controller had to cut, and what the drive met.
+            let e = &out.excess[i];
+            sig.dyno.limits[i] = crate::dyno::DynoLimits {
+                torque_excess_nm: limits.torque_excess_nm.max(e.torque_excess_nm),
+                power_excess_nm: limits.power_excess_nm.max(e.power_excess_nm),
+                acceleration_excess_rpm_per_s: limits
+                    .acceleration_excess_rpm_per_s
+                    .max(e.acceleration_excess_rpm_per_s),
+            };
         }
 
         // 3. Hubs, flanges, rotors.
@@ -506,9 +541,9 @@ mod tests {
     fn substeps_resolve_the_flange_mode() {
         let v = MountedVehicle::reference().expect("valid");
         let hub = HubStand::new(&v, &HubStandParams::default()).expect("valid");
-        // √(2e5·(1/0.15 + 1/1.0)) = 1238 rad/s; 1 ms → ceil(2.48) = 3 sub-steps.
-        assert!((hub.flange_mode_radps() - 1238.3).abs() < 0.5);
-        assert_eq!(hub.substeps(1e-3), 3);
+        // √(1e6·(1/0.15 + 1/1.0)) = 2769 rad/s; 1 ms → ceil(5.54) = 6 sub-steps.
+        assert!((hub.flange_mode_radps() - 2768.9).abs() < 0.5);
+        assert_eq!(hub.substeps(1e-3), 6);
         let p = HubStandParams {
             hub_inertia_kgm2: 0.9,
             ..HubStandParams::default()
