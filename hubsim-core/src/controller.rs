@@ -25,6 +25,15 @@
 //! dyno's torque demand is `(J_dyno − J_sim)·α − share·r·(F_road + m·a)` from the measured hub
 //! speed), constant speed, constant torque.
 //!
+//! Near standstill (wheel-slip mode, hub speed measured, both the hub and the virtual wheel
+//! slower than `low_speed_band_radps`, left above twice that) the corner changes to torque
+//! control: the virtual wheel turns with the measured hub and the dyno applies the virtual tire's
+//! reaction `−Fx·r + M_rr`. Speed following cannot work there: a hub held by its brake does not
+//! move, so the flange measures the dyno's own torque, and the feed-forward `J_dyno·α − T_hub`
+//! feeds it back with the gain `J_dyno/J_sim − 1` (11.9 for the heavy dyno: unstable at once;
+//! 0.47 for the light one, a limit cycle with the speed loop). In the band the wheel has the
+//! hub's and rotor's inertia instead of its own; the band is 0.5 rad/s (0.15 m/s) by default.
+//!
 //! Faults: a hub torque or speed that is not finite or outside the plausible range is rejected;
 //! the last good value is held, the fault counter rises, and when a corner has had no good value
 //! for `fault_hold_s` the controller latches a safe ramp-down: every set-point falls to zero at
@@ -39,6 +48,10 @@ use crate::units::rpm_to_radps;
 use crate::vehicle::body::{self, BodyModel, BodyParams, BodyState, Bump};
 use crate::vehicle::{static_and_transfer_loads_n, Vehicle};
 use crate::wheel::TransientSlipParams;
+
+/// Time constant of the hub-speed filter used in the low-speed band \[s\]: it keeps the
+/// torque flange's mode (hundreds of hertz) out of the virtual tire.
+pub const LOW_SPEED_FILTER_S: f64 = 0.005;
 
 /// What the controller makes the dynos do.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,6 +106,10 @@ pub struct Controller {
     pub body: BodyParams,
     /// Bumps on the virtual road.
     pub bumps: Vec<Bump>,
+    /// Wheel-slip mode, with the hub speed measured: below this hub speed [rad/s] (and until
+    /// it exceeds twice it) the dyno applies the virtual tire's reaction torque and the virtual
+    /// wheel turns with the hub; 0 disables.
+    pub low_speed_band_radps: f64,
 }
 
 /// The controller's state (plain numbers).
@@ -122,6 +139,10 @@ pub struct ControllerState {
     pub setpoint_radps: [f64; 4],
     /// The virtual body's pitch and heave.
     pub body: BodyState,
+    /// Corners in the low-speed band (wheel-slip mode).
+    pub low_speed: [bool; 4],
+    /// The measured hub speed, filtered for the low-speed band [rad/s].
+    pub hub_speed_filtered_radps: [f64; 4],
 }
 
 /// Measurements and operator conditions for one step.
@@ -163,6 +184,9 @@ pub struct ControllerOutput {
     pub excess: [crate::dyno::DynoLimits; 4],
     /// The controller is ramping down.
     pub ramping_down: bool,
+    /// This corner's dyno is torque-controlled this step (`torque_nm` is its demand, the
+    /// set-point only follows): the wheel-slip mode's low-speed band.
+    pub torque_control: [bool; 4],
 }
 
 impl Controller {
@@ -189,6 +213,7 @@ impl Controller {
             ramp_down_rpm_per_s: 600.0,
             body: BodyParams::reference(),
             bumps: Vec::new(),
+            low_speed_band_radps: 0.5,
         })
     }
 
@@ -326,8 +351,31 @@ impl Controller {
                     } else {
                         0.0
                     };
-                    let t_net = torque[i] - out.fx_n[i] * r[i] + rr_torque[i] - damping;
-                    s.omega_radps[i] += dt_s * t_net / c.simulated_inertia_kgm2;
+                    let band = self.low_speed_band_radps;
+                    if speed[i].is_finite() && band > 0.0 {
+                        s.low_speed[i] = if s.low_speed[i] {
+                            speed[i].abs() < 2.0 * band
+                        } else {
+                            speed[i].abs() < band && s.omega_radps[i].abs() < band
+                        };
+                    }
+                    if speed[i].is_finite() {
+                        let a = dt_s / (LOW_SPEED_FILTER_S + dt_s);
+                        s.hub_speed_filtered_radps[i] +=
+                            a * (speed[i] - s.hub_speed_filtered_radps[i]);
+                    }
+                    if s.low_speed[i] {
+                        // Near standstill the dyno applies the tire's reaction and the virtual
+                        // wheel is the measured hub (a hub held by its brake cannot follow a
+                        // virtual wheel; speed following would feed the dyno's own torque back
+                        // through the brake).
+                        s.omega_radps[i] = s.hub_speed_filtered_radps[i];
+                        out.torque_control[i] = true;
+                        out.torque_nm[i] = -out.fx_n[i] * r[i] + rr_torque[i];
+                    } else {
+                        let t_net = torque[i] - out.fx_n[i] * r[i] + rr_torque[i] - damping;
+                        s.omega_radps[i] += dt_s * t_net / c.simulated_inertia_kgm2;
+                    }
                     fx_total += out.fx_n[i];
                 }
                 let v1 = v + dt_s * (fx_total - road_rest) / mass;
@@ -439,6 +487,7 @@ impl Controller {
             s.setpoint_radps[i] = sp;
             out.speed_setpoint_radps[i] = sp;
             let t = match self.mode {
+                _ if out.torque_control[i] => out.torque_nm[i],
                 ControllerMode::WheelSlip | ControllerMode::ConstantSpeed(_) => {
                     let alpha = (s.omega_radps[i] - omega_prev[i]) / dt_s;
                     d.rotor_inertia_kgm2 * alpha - torque[i]

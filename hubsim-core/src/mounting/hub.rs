@@ -22,7 +22,7 @@
 //!
 //! The flange mode is stiff (`√(k_f·(1/J_hub + 1/J_rotor))`, 2.77 krad/s for the defaults with
 //! the light dyno), so the hub–flange–rotor part is integrated in sub-steps (semi-implicit Euler,
-//! `ω·dt_sub ≤ 0.5`) within the plant step; the shaft torque is held over the step, as every
+//! `ω·dt_sub ≤ 1, half the stability bound of 2`) within the plant step; the shaft torque is held over the step, as every
 //! coupling force of the mountings is.
 //!
 //! Assumed defaults (typical, not from a data sheet; the scenario can set each): `J_hub`
@@ -35,11 +35,10 @@ use serde::Deserialize;
 use crate::controller::{
     Controller, ControllerInput, ControllerMode, ControllerState, CornerSettings,
 };
-use crate::dyno::{drive_demand, step_rotor, DynoParams, DynoState};
+use crate::dyno::{drive_demand, DynoParams, DynoState};
 use crate::error::{check_range, Result};
-use crate::mounting::vehicle::{
-    braked_body, MountedState, MountedVehicle, StepSignals, VehicleCommand,
-};
+use crate::friction::stick_or_slip;
+use crate::mounting::vehicle::{MountedState, MountedVehicle, StepSignals, VehicleCommand};
 use crate::surface::CornerSurfaces;
 
 /// Which dynamometer: a name of a bundled sizing example or a full `[hub.dyno]` table.
@@ -100,6 +99,9 @@ fn filter_ms() -> f64 {
 fn yes() -> bool {
     true
 }
+fn low_speed_band() -> f64 {
+    0.5
+}
 fn fault_hold() -> f64 {
     0.1
 }
@@ -146,6 +148,10 @@ pub struct HubStandParams {
     /// on a tip-in is 0.8 % low in frequency and 6 % low in damping, with it 0.4 % and +4 %.
     #[serde(default = "yes")]
     pub lag_compensation: bool,
+    /// Below this hub speed [rad/s] the dyno applies the virtual tire's reaction instead of
+    /// following the virtual wheel (default 0.5; see [`crate::controller`]).
+    #[serde(default = "low_speed_band")]
+    pub low_speed_band_radps: f64,
     /// Time without a good measurement before the controller ramps down \[s\] (default 0.1).
     #[serde(default = "fault_hold")]
     pub fault_hold_s: f64,
@@ -167,6 +173,7 @@ impl Default for HubStandParams {
             damping_nms_per_rad: 0.0,
             mode: HubMode::WheelSlip,
             lag_compensation: true,
+            low_speed_band_radps: low_speed_band(),
             fault_hold_s: fault_hold(),
             ramp_down_rpm_per_s: ramp_down(),
         }
@@ -205,6 +212,8 @@ pub struct HubStand {
     pub torque_filter_s: f64,
     /// Lead the feed-forward by the drive's time constant and the measurement's delay.
     pub lag_compensation: bool,
+    /// The flange mode [rad/s] (computed once).
+    flange_mode_radps: f64,
 }
 
 /// The hub stand's state (plain numbers).
@@ -221,6 +230,8 @@ pub struct HubState {
     pub measured_torque_nm: [f64; 4],
     /// The feed-forward of the last step [N·m].
     pub last_feed_forward_nm: [f64; 4],
+    /// Its rate of change, filtered [N·m/s].
+    pub feed_forward_rate_nm_per_s: [f64; 4],
     /// State of the noise generator (xorshift64*).
     pub noise_state: u64,
 }
@@ -247,6 +258,12 @@ impl HubStand {
         check_range("hub.torque_filter_ms", p.torque_filter_ms, 0.0, 100.0)?;
         check_range("hub.damping_nms_per_rad", p.damping_nms_per_rad, 0.0, 1e4)?;
         check_range("hub.fault_hold_s", p.fault_hold_s, 0.0, 10.0)?;
+        check_range(
+            "hub.low_speed_band_radps",
+            p.low_speed_band_radps,
+            0.0,
+            20.0,
+        )?;
         check_range("hub.ramp_down_rpm_per_s", p.ramp_down_rpm_per_s, 1.0, 1e5)?;
         let mut corners = [CornerSettings {
             simulated_inertia_kgm2: 0.0,
@@ -290,8 +307,9 @@ impl HubStand {
             ramp_down_rpm_per_s: p.ramp_down_rpm_per_s,
             body: vehicle.body,
             bumps: vehicle.bumps.clone(),
+            low_speed_band_radps: p.low_speed_band_radps,
         };
-        Ok(Self {
+        let mut stand = Self {
             controller,
             dynos: [dyno; 4],
             hub_inertia_kgm2: p.hub_inertia_kgm2,
@@ -300,11 +318,18 @@ impl HubStand {
             torque_noise_nm: p.torque_noise_nm,
             torque_filter_s: 1e-3 * p.torque_filter_ms,
             lag_compensation: p.lag_compensation,
-        })
+            flange_mode_radps: 0.0,
+        };
+        stand.flange_mode_radps = stand.compute_flange_mode_radps();
+        Ok(stand)
     }
 
     /// Angular frequency of the stiffest flange mode [rad/s]: `√(k_f·(1/J_hub + 1/J_rotor))`.
     pub fn flange_mode_radps(&self) -> f64 {
+        self.flange_mode_radps
+    }
+
+    fn compute_flange_mode_radps(&self) -> f64 {
         self.dynos
             .iter()
             .map(|d| {
@@ -315,9 +340,9 @@ impl HubStand {
             .fold(0.0, f64::max)
     }
 
-    /// Sub-steps of the hub–flange–rotor part in a plant step `dt_s` (`ω·dt_sub ≤ 0.5`).
+    /// Sub-steps of the hub–flange–rotor part in a plant step `dt_s` (`ω·dt_sub ≤ 1`).
     pub fn substeps(&self, dt_s: f64) -> usize {
-        ((self.flange_mode_radps() * dt_s / 0.5).ceil() as usize).max(1)
+        ((self.flange_mode_radps() * dt_s).ceil() as usize).max(1)
     }
 
     /// Sets the stand's part of a state rolling at `s.v_mps` (hubs at the vehicle's wheel
@@ -372,16 +397,11 @@ impl HubStand {
         let c = &self.controller;
         // 1. The controller model.
         let v0 = h.controller.v_mps;
-        let measured_speed = if c.corners.iter().any(|k| k.damping_nms_per_rad > 0.0)
-            || c.mode == ControllerMode::RoadLoadTorque
-        {
-            s.omega_wheel_radps
-        } else {
-            [f64::NAN; 4]
-        };
         let input = ControllerInput {
             hub_torque_nm: h.measured_torque_nm,
-            hub_speed_radps: measured_speed,
+            // The hub speed from the dyno's encoder (the rotor's, which the stiff flange ties to
+            // the hub).
+            hub_speed_radps: h.dyno.map(|d| d.omega_radps),
             mu: surfaces.mu_at(v0),
             load_offsets_n: cmd.load_offsets_n,
             grade_rad: cmd.grade_rad,
@@ -408,34 +428,57 @@ impl HubStand {
         // 2. The drives' speed controllers (in the torque mode the drive applies the demand).
         let mut demand = [0.0; 4];
         for i in 0..4 {
-            let (d, limits) = if matches!(c.mode, ControllerMode::RoadLoadTorque) {
-                let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
-                let t = out.torque_nm[i];
-                let mut l = crate::dyno::DynoLimits::default();
-                if t.abs() > t_max {
-                    l.torque_excess_nm = t.abs() - t_max;
-                }
-                (t.clamp(-t_max, t_max), l)
-            } else {
-                // Lag compensation: the drive's torque follows its demand with the time constant
-                // τ, and the measured torque in the feed-forward is one step old, so the
-                // feed-forward is sent ahead by (τ + dt)·dT_ff/dt.
-                let ff = out.torque_nm[i];
-                let lead_s = if self.lag_compensation {
-                    self.dynos[i].torque_time_constant_s + dt
+            let (d, limits) =
+                if matches!(c.mode, ControllerMode::RoadLoadTorque) || out.torque_control[i] {
+                    // Torque control: the speed loop waits, bumpless, at the rotor's speed.
+                    h.dyno[i].speed_error_integral_rad = 0.0;
+                    h.dyno[i].setpoint_radps = h.dyno[i].omega_radps;
+                    h.last_feed_forward_nm[i] = out.torque_nm[i];
+                    h.feed_forward_rate_nm_per_s[i] = 0.0;
+                    let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
+                    let t = out.torque_nm[i];
+                    let mut l = crate::dyno::DynoLimits::default();
+                    if t.abs() > t_max {
+                        l.torque_excess_nm = t.abs() - t_max;
+                    }
+                    (t.clamp(-t_max, t_max), l)
                 } else {
-                    0.0
+                    // Lag compensation: the drive's torque follows its demand with the time constant
+                    // τ, and the measured torque in the feed-forward is one step old, so the
+                    // feed-forward is sent ahead by T_lead = τ + dt: T_ff + T_lead·dT_ff/dt, the
+                    // rate filtered with the time constant T_lead, so that the lead's gain at high
+                    // frequency is at most 2 (an unfiltered lead multiplies the step-to-step jitter
+                    // of the feed-forward by 1 + T_lead/dt, 6 for the heavy dyno, and the loop
+                    // through the measured torque goes unstable).
+                    let ff = out.torque_nm[i];
+                    let lead_s = if self.lag_compensation {
+                        self.dynos[i].torque_time_constant_s + dt
+                    } else {
+                        0.0
+                    };
+                    let rate = (ff - h.last_feed_forward_nm[i]) / dt;
+                    h.last_feed_forward_nm[i] = ff;
+                    h.feed_forward_rate_nm_per_s[i] +=
+                        dt / (lead_s + dt) * (rate - h.feed_forward_rate_nm_per_s[i]);
+                    let lead = lead_s * h.feed_forward_rate_nm_per_s[i];
+                    // The lead is the controller's own compensation, not torque the test asks
+                    // for: it is kept within the torque the drive has left (a step in the measured
+                    // torque, at a clutch engagement, would otherwise kick the demand past the
+                    // limit for a few milliseconds and be reported as the test exceeding it).
+                    let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
+                    let led = if ff.abs() <= t_max {
+                        (ff + lead).clamp(-t_max, t_max)
+                    } else {
+                        ff
+                    };
+                    drive_demand(
+                        &self.dynos[i],
+                        &mut h.dyno[i],
+                        out.speed_setpoint_radps[i],
+                        led,
+                        dt,
+                    )
                 };
-                let lead = lead_s * (ff - h.last_feed_forward_nm[i]) / dt;
-                h.last_feed_forward_nm[i] = ff;
-                drive_demand(
-                    &self.dynos[i],
-                    &mut h.dyno[i],
-                    out.speed_setpoint_radps[i],
-                    ff + lead,
-                    dt,
-                )
-            };
             demand[i] = d;
             // What the controller had to cut, and what the drive met.
             let e = &out.excess[i];
@@ -448,50 +491,74 @@ impl HubStand {
             };
         }
 
-        // 3. Hubs, flanges, rotors.
+        // 3. Hubs, flanges, rotors, in sub-steps (the same semi-implicit Euler as
+        //    [`braked_body`] and [`crate::dyno::step_rotor`], written out on local values with the
+        //    divisions taken out of the loop: this is the innermost loop of a hub-stand run).
         let n = self.substeps(dt);
         let dts = dt / n as f64;
         let caps = m.brakes.capacities_nm(cmd.brake);
-        let (k_f, c_f, j_h) = (
+        let (k_f, c_f) = (
             self.flange_stiffness_nm_per_rad,
             self.flange_damping_nms_per_rad,
-            self.hub_inertia_kgm2,
         );
+        let j_h_per_dt = self.hub_inertia_kgm2 / dts;
+        let dt_per_j_h = dts / self.hub_inertia_kgm2;
         let mut hub_work = 0.0;
-        for i in 0..4 {
-            let t_shaft = sig.hub_torque_nm[i];
-            let mut t_brake_sum = 0.0;
-            for _ in 0..n {
-                let w_h0 = s.omega_wheel_radps[i];
-                let w_r0 = h.dyno[i].omega_radps;
-                let rel0 = w_h0 - w_r0;
-                let t_f = k_f * h.flange_twist_rad[i] + c_f * rel0;
-                let (w_h1, t_b, holding) = braked_body(j_h, w_h0, t_shaft - t_f, caps[i], dts);
-                s.omega_wheel_radps[i] = w_h1;
-                s.brake_holding[i] = holding;
-                step_rotor(&self.dynos[i], &mut h.dyno[i], demand[i], t_f, dts);
-                let w_r1 = h.dyno[i].omega_radps;
+        let (mut brake_loss, mut flange_loss, mut absorbed) = (0.0, 0.0, 0.0);
+        let dt_per_j_r = self.dynos.map(|d| dts / d.rotor_inertia_kgm2);
+        let lag = self.dynos.map(|d| dts / (d.torque_time_constant_s + dts));
+        let t_shaft = sig.hub_torque_nm;
+        let mut w_h = s.omega_wheel_radps;
+        let mut w_r = h.dyno.map(|d| d.omega_radps);
+        let mut t_d = h.dyno.map(|d| d.torque_nm);
+        let mut phi = h.flange_twist_rad;
+        let mut t_brake_sum = [0.0; 4];
+        // Sub-steps outside, corners inside: four independent chains the processor overlaps.
+        for _ in 0..n {
+            for i in 0..4 {
+                let rel0 = w_h[i] - w_r[i];
+                let t_f = k_f * phi[i] + c_f * rel0;
+                let others = t_shaft[i] - t_f;
+                let (t_b, hold) = stick_or_slip(j_h_per_dt * w_h[i] + others, caps[i]);
+                let w_h1 = w_h[i] + dt_per_j_h * (others - t_b);
+                t_d[i] += lag[i] * (demand[i] - t_d[i]);
+                let w_r1 = w_r[i] + dt_per_j_r[i] * (t_d[i] + t_f);
                 let rel1 = w_h1 - w_r1;
-                let h_avg = 0.5 * (w_h0 + w_h1);
-                s.energy.brake_loss_j += t_b * h_avg * dts;
-                s.energy.flange_damping_loss_j += c_f * rel0 * 0.5 * (rel0 + rel1) * dts;
-                s.energy.dyno_absorbed_j -= h.dyno[i].torque_nm * 0.5 * (w_r0 + w_r1) * dts;
-                hub_work += t_shaft * h_avg * dts;
-                t_brake_sum += t_b;
-                h.flange_twist_rad[i] += dts * rel1;
+                let h_avg = 0.5 * (w_h[i] + w_h1);
+                brake_loss += t_b * h_avg * dts;
+                flange_loss += c_f * rel0 * 0.5 * (rel0 + rel1) * dts;
+                absorbed -= t_d[i] * 0.5 * (w_r[i] + w_r1) * dts;
+                hub_work += t_shaft[i] * h_avg * dts;
+                t_brake_sum[i] += t_b;
+                s.brake_holding[i] = hold;
+                phi[i] += dts * rel1;
+                w_h[i] = w_h1;
+                w_r[i] = w_r1;
             }
-            sig.brake_torque_nm[i] = t_brake_sum / n as f64;
-            sig.dyno.speed_radps[i] = h.dyno[i].omega_radps;
-            sig.dyno.torque_nm[i] = h.dyno[i].torque_nm;
         }
+        s.omega_wheel_radps = w_h;
+        h.flange_twist_rad = phi;
+        for i in 0..4 {
+            h.dyno[i].omega_radps = w_r[i];
+            h.dyno[i].torque_nm = t_d[i];
+            sig.brake_torque_nm[i] = t_brake_sum[i] / n as f64;
+            sig.dyno.speed_radps[i] = w_r[i];
+            sig.dyno.torque_nm[i] = t_d[i];
+        }
+        s.energy.brake_loss_j += brake_loss;
+        s.energy.flange_damping_loss_j += flange_loss;
+        s.energy.dyno_absorbed_j += absorbed;
         s.energy.wheel_work_positive_j += hub_work.max(0.0);
 
         // 4. The flange measurement for the next step: noise, then the filter.
         let a = dt / (self.torque_filter_s + dt);
+        let (n0, n1) = gaussian_pair(&mut h.noise_state);
+        let (n2, n3) = gaussian_pair(&mut h.noise_state);
+        let noise = [n0, n1, n2, n3];
         for i in 0..4 {
             let rel = s.omega_wheel_radps[i] - h.dyno[i].omega_radps;
             let t_f = k_f * h.flange_twist_rad[i] + c_f * rel;
-            let noisy = t_f + self.torque_noise_nm * gaussian(&mut h.noise_state);
+            let noisy = t_f + self.torque_noise_nm * noise[i];
             h.measured_torque_nm[i] += a * (noisy - h.measured_torque_nm[i]);
             sig.dyno.flange_torque_nm[i] = h.measured_torque_nm[i];
         }
@@ -504,21 +571,23 @@ impl HubStand {
     }
 }
 
-/// A standard normal deviate from a xorshift64* generator (Box–Muller; deterministic, so runs
-/// are repeatable bit for bit).
-fn gaussian(state: &mut u64) -> f64 {
-    let mut next = || {
-        let mut x = *state;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        *state = x;
-        // 53 random bits in (0, 1].
-        ((x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 1.0) / (1u64 << 53) as f64
-    };
-    let u1 = next();
-    let u2 = next();
-    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+/// A uniform deviate in (0, 1] from a xorshift64* generator.
+fn uniform(state: &mut u64) -> f64 {
+    let mut x = *state;
+    x ^= x >> 12;
+    x ^= x << 25;
+    x ^= x >> 27;
+    *state = x;
+    // 53 random bits.
+    ((x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+}
+
+/// Two independent standard normal deviates (Box–Muller; deterministic, so runs repeat bit for
+/// bit).
+fn gaussian_pair(state: &mut u64) -> (f64, f64) {
+    let radius = (-2.0 * uniform(state).ln()).sqrt();
+    let (sin, cos) = (2.0 * std::f64::consts::PI * uniform(state)).sin_cos();
+    (radius * cos, radius * sin)
 }
 
 #[cfg(test)]
@@ -529,7 +598,12 @@ mod tests {
     fn noise_is_standard_normal() {
         let mut s = 0x9E37_79B9_7F4A_7C15u64;
         let n = 200_000;
-        let xs: Vec<f64> = (0..n).map(|_| gaussian(&mut s)).collect();
+        let xs: Vec<f64> = (0..n / 2)
+            .flat_map(|_| {
+                let (a, b) = gaussian_pair(&mut s);
+                [a, b]
+            })
+            .collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         // Standard errors: mean 1/√n = 0.0022, variance √(2/n) = 0.0032.
@@ -541,9 +615,9 @@ mod tests {
     fn substeps_resolve_the_flange_mode() {
         let v = MountedVehicle::reference().expect("valid");
         let hub = HubStand::new(&v, &HubStandParams::default()).expect("valid");
-        // √(1e6·(1/0.15 + 1/1.0)) = 2769 rad/s; 1 ms → ceil(5.54) = 6 sub-steps.
+        // √(1e6·(1/0.15 + 1/1.0)) = 2769 rad/s; 1 ms → ceil(2.77) = 3 sub-steps.
         assert!((hub.flange_mode_radps() - 2768.9).abs() < 0.5);
-        assert_eq!(hub.substeps(1e-3), 6);
+        assert_eq!(hub.substeps(1e-3), 3);
         let p = HubStandParams {
             hub_inertia_kgm2: 0.9,
             ..HubStandParams::default()
