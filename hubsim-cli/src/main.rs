@@ -40,6 +40,11 @@ enum Command {
     /// Coast-down (WLTP, D12).
     #[command(subcommand)]
     Coastdown(commands::coastdown::CoastdownCommand),
+    /// The same scenario on several mountings (road, roller, hub), side by side.
+    Compare(commands::compare::CompareArgs),
+    /// Analyses over a scenario's cycle (slip loss against slip slope).
+    #[command(subcommand)]
+    Analyze(commands::analyze::AnalyzeCommand),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +59,8 @@ fn main() -> ExitCode {
         Command::Surface(cmd) => commands::surface::run(cmd),
         Command::Cycle(cmd) => commands::cycle::run(cmd),
         Command::Coastdown(cmd) => commands::coastdown::run(cmd),
+        Command::Compare(args) => commands::compare::run(args),
+        Command::Analyze(cmd) => commands::analyze::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -51,7 +51,7 @@ use crate::wheel::TransientSlipParams;
 
 /// Time constant of the hub-speed filter used in the low-speed band \[s\]: it keeps the
 /// torque flange's mode (hundreds of hertz) out of the virtual tire.
-pub const LOW_SPEED_FILTER_S: f64 = 0.005;
+pub const LOW_SPEED_FILTER_S: f64 = 0.002;
 
 /// What the controller makes the dynos do.
 #[derive(Debug, Clone, Copy, PartialEq)]

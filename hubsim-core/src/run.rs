@@ -499,7 +499,10 @@ pub fn run_mounting(
             timeline,
             initial_speed_mps,
             ..
-        } => vehicle.rolling_state(initial_speed_mps, timeline.command_at(0.0).gear),
+        } => {
+            let first = timeline.command_at(0.0);
+            vehicle.rolling_state_with_clutch(initial_speed_mps, first.gear, first.clutch > 0.5)
+        }
     };
     // Full-rate hub torque for the oscillation analysis of timeline runs (preallocated).
     let mut hub_trace: Vec<f64> = match excitation {

@@ -10,6 +10,8 @@ use serde::Deserialize;
 use crate::brakes::BrakeParams;
 use crate::driver::DriverParams;
 use crate::error::{check_range, Result};
+use crate::mounting::hub::HubStandParams;
+use crate::mounting::roller::RollerStandParams;
 use crate::powertrain::PowertrainParams;
 use crate::surface::{CornerSurfaces, SurfaceLibrary};
 use crate::timeline::{LoadOffsetChange, SurfaceChange, TimelineEvent};
@@ -18,7 +20,7 @@ use crate::vehicle::VehicleParams;
 use crate::wheel::TransientSlipParams;
 
 /// Which mounting the test runs on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize, Hash)]
 #[serde(rename_all = "snake_case")]
 pub enum Stand {
     /// On the road, with real wheels and tires.
@@ -28,6 +30,31 @@ pub enum Stand {
     Roller,
     /// On a hub dynamometer.
     Hub,
+}
+
+impl Stand {
+    /// `road`, `roller` or `hub`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stand::Road => "road",
+            Stand::Roller => "roller",
+            Stand::Hub => "hub",
+        }
+    }
+
+    /// Parses `road`, `roller` or `hub`.
+    pub fn parse(s: &str) -> Result<Stand> {
+        match s.trim() {
+            "road" => Ok(Stand::Road),
+            "roller" => Ok(Stand::Roller),
+            "hub" => Ok(Stand::Hub),
+            other => Err(crate::Error::InvalidParameter {
+                field: "stand".into(),
+                value: f64::NAN,
+                reason: format!("unknown stand `{other}`: road, roller or hub"),
+            }),
+        }
+    }
 }
 
 /// The tires, per axle: each a `.tir` or TOML tire file (relative to the scenario file) or the
@@ -138,6 +165,13 @@ pub struct ScenarioParams {
     /// The mounting (default `road`).
     #[serde(default)]
     pub stand: Stand,
+    /// The hub stand, when `stand = "hub"` (default: the light 330 kW dyno on each hub).
+    #[serde(default)]
+    pub hub: HubStandParams,
+    /// The roller stand, when `stand = "roller"` (default: a 48-inch roller, calculated set
+    /// coefficients).
+    #[serde(default)]
+    pub roller: RollerStandParams,
     /// The drive cycle: a built-in name or a CSV file (default `wltc_class3b`).
     #[serde(default = "default_cycle")]
     pub cycle: String,

@@ -151,12 +151,30 @@ fn tire_surface_and_rolling_resistance_evaluation_does_not_allocate() {
 
 #[test]
 fn a_road_step_with_the_robot_driver_does_not_allocate() {
+    let vehicle = hubsim_core::mounting::vehicle::MountedVehicle::reference().expect("valid");
+    drive_60_s_without_allocating(&vehicle);
+}
+
+#[test]
+fn hub_and_roller_steps_do_not_allocate() {
+    use hubsim_core::mounting::hub::{HubStand, HubStandParams};
+    use hubsim_core::mounting::roller::{RollerStand, RollerStandParams};
+    use hubsim_core::mounting::vehicle::MountedVehicle;
+    use hubsim_core::mounting::Ground;
+    let road = MountedVehicle::reference().expect("valid");
+    let hub = HubStand::new(&road, &HubStandParams::default()).expect("hub");
+    let roller = RollerStand::new(&road, &RollerStandParams::default()).expect("roller");
+    drive_60_s_without_allocating(&road.clone().mounted_on(Ground::Hub(Box::new(hub))));
+    drive_60_s_without_allocating(&road.mounted_on(Ground::Roller(roller)));
+}
+
+/// The first 60 s of the WLTC with the robot, counting allocations.
+fn drive_60_s_without_allocating(vehicle: &hubsim_core::mounting::vehicle::MountedVehicle) {
     use hubsim_core::cycle::builtin;
     use hubsim_core::driver::{DriverInput, DriverParams, DriverState};
-    use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
+    use hubsim_core::mounting::vehicle::VehicleCommand;
     use hubsim_core::surface::Surface;
     use hubsim_core::units::radps_to_rpm;
-    let vehicle = MountedVehicle::reference().expect("valid");
     let driver = vehicle.robot(DriverParams::reference());
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
@@ -187,7 +205,7 @@ fn a_road_step_with_the_robot_driver_does_not_allocate() {
         }
     });
     assert!(sink.is_finite() && state.v_mps > 1.0, "the car drove off");
-    assert_eq!(n, 0, "allocations in 60 000 road steps");
+    assert_eq!(n, 0, "allocations in 60 000 steps");
 }
 
 #[test]

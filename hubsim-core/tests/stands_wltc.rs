@@ -5,7 +5,7 @@
 
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
-use hubsim_core::mounting::hub::{HubStand, HubStandParams};
+use hubsim_core::mounting::hub::{DynoChoice, HubStand, HubStandParams};
 use hubsim_core::mounting::roller::{RollerStand, RollerStandParams};
 use hubsim_core::mounting::vehicle::MountedVehicle;
 use hubsim_core::mounting::Ground;
@@ -64,6 +64,14 @@ fn compare(name: &str, a: &Figures, b: &Figures, limit: f64) {
 fn wltc_on_road_roller_and_hub_agree() {
     let road = MountedVehicle::reference().expect("valid");
     let hub = HubStand::new(&road, &HubStandParams::default()).expect("hub");
+    let heavy = HubStand::new(
+        &road,
+        &HubStandParams {
+            dyno: DynoChoice::Named("heavy_223kw".into()),
+            ..HubStandParams::default()
+        },
+    )
+    .expect("heavy hub");
     let roller = RollerStand::new(&road, &RollerStandParams::default()).expect("roller");
     let cycle = builtin("wltc_class3b").expect("cycle");
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
@@ -72,6 +80,7 @@ fn wltc_on_road_roller_and_hub_agree() {
         road.clone(),
         road.clone().mounted_on(Ground::Roller(roller)),
         road.clone().mounted_on(Ground::Hub(Box::new(hub))),
+        road.clone().mounted_on(Ground::Hub(Box::new(heavy))),
     ] {
         let driver = v.robot(DriverParams::reference());
         let r = run_cycle(&v, &driver, &cycle, &surfaces, &RunSettings::default());
@@ -98,9 +107,18 @@ fn wltc_on_road_roller_and_hub_agree() {
             s.stand,
             s.energy_balance_residual_share
         );
+        let longest = s
+            .dyno_limit_events
+            .iter()
+            .map(|e| e.end_s - e.start_s)
+            .fold(0.0, f64::max);
+        eprintln!("  longest limit event {longest:.3} s");
         results.push(figures(&r));
     }
     compare("hub vs road", &results[2], &results[0], 0.005);
     compare("hub vs roller", &results[2], &results[1], 0.01);
     compare("roller vs road", &results[1], &results[0], 0.01);
+    // The heavy dyno: the same test where its limits are not reached (it meets them only for a
+    // few milliseconds at the robot's clutch re-engagements, reported as limit events).
+    compare("heavy hub vs road", &results[3], &results[0], 0.005);
 }

@@ -179,7 +179,14 @@ pub fn run(cmd: CoastdownCommand) -> Result<()> {
         anyhow::bail!("--dt-ms {}: must lie in [0.1, 10] ms", a.dt_ms);
     }
     let scenario = load_scenario(a.scenario.as_deref(), &a.sets)?;
-    let setup = super::run::road_setup(&scenario, a.scenario.as_deref())?;
+    let setup = super::run::setup(
+        &scenario,
+        a.scenario.as_deref(),
+        &super::run::Overrides {
+            stand: Some(hubsim_core::scenario::Stand::Road),
+            ..super::run::Overrides::default()
+        },
+    )?;
     let road = &setup.vehicle;
     let vehicle = &road.vehicle;
     // F_j uses the rotational mass the procedure assumes (the vehicle's parameter); the exact

@@ -1,6 +1,8 @@
 //! The `hubsim` subcommands, one module each.
 
+pub mod analyze;
 pub mod coastdown;
+pub mod compare;
 pub mod cycle;
 pub mod run;
 pub mod surface;

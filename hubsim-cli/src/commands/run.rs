@@ -3,7 +3,10 @@
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use hubsim_core::driver::Driver;
+use hubsim_core::mounting::hub::HubStand;
+use hubsim_core::mounting::roller::RollerStand;
 use hubsim_core::mounting::vehicle::MountedVehicle;
+use hubsim_core::mounting::Ground;
 use hubsim_core::run::{run_mounting, Excitation, RunResult, RunSettings, Sample, SurfaceSchedule};
 use hubsim_core::scenario::Stand;
 use hubsim_core::surface::SurfaceLibrary;
@@ -34,8 +37,10 @@ pub struct RunArgs {
     json: bool,
 }
 
-/// Everything a road run needs, built from a scenario.
-pub struct RoadSetup {
+/// Everything a run needs, built from a scenario.
+pub struct Setup {
+    /// The mounting.
+    pub stand: Stand,
     /// The mounted vehicle.
     pub vehicle: MountedVehicle,
     /// The robot.
@@ -56,7 +61,7 @@ pub struct RoadSetup {
     pub load_offsets: Vec<hubsim_core::timeline::LoadOffsetChange>,
 }
 
-impl RoadSetup {
+impl Setup {
     /// Runs it.
     pub fn run(&self) -> RunResult {
         let excitation = match &self.timeline {
@@ -81,26 +86,38 @@ impl RoadSetup {
     }
 }
 
-/// Builds the road mounting of a loaded scenario.
-pub fn road_setup(scenario: &LoadedScenario, path: Option<&Path>) -> Result<RoadSetup> {
+/// What a command changes in a scenario before it builds it.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// Another mounting than the scenario's.
+    pub stand: Option<Stand>,
+    /// One tire model on every wheel instead of the scenario's (rolling resistance stays).
+    pub tire: Option<hubsim_core::tire::Tire>,
+    /// Another hub-stand controller mode.
+    pub hub_mode: Option<hubsim_core::mounting::hub::HubMode>,
+}
+
+/// Builds the mounting of a loaded scenario, with `overrides`.
+pub fn setup(
+    scenario: &LoadedScenario,
+    path: Option<&Path>,
+    overrides: &Overrides,
+) -> Result<Setup> {
     let p = &scenario.params;
-    if p.stand != Stand::Road {
-        bail!(
-            "{}: stand = \"{:?}\" is not available in this version, which simulates the road mounting; the roller and hub stands follow",
-            scenario.source,
-            p.stand
-        );
-    }
+    let stand = overrides.stand.unwrap_or(p.stand);
     let base = path.and_then(Path::parent);
     let vehicle = p.vehicle.build().map_err(|e| locate(e, scenario, path))?;
     let front = load_tire_ref(&p.tires.front, base).context("[tires] front")?;
     let rear = load_tire_ref(&p.tires.rear, base).context("[tires] rear")?;
-    let tires = [
-        front.tire.clone(),
-        front.tire.clone(),
-        rear.tire.clone(),
-        rear.tire.clone(),
-    ];
+    let tires = match &overrides.tire {
+        Some(t) => [t.clone(), t.clone(), t.clone(), t.clone()],
+        None => [
+            front.tire.clone(),
+            front.tire.clone(),
+            rear.tire.clone(),
+            rear.tire.clone(),
+        ],
+    };
     let rolling = [
         front.rolling_resistance,
         front.rolling_resistance,
@@ -118,6 +135,22 @@ pub fn road_setup(scenario: &LoadedScenario, path: Option<&Path>) -> Result<Road
         p.bump.clone(),
     )
     .map_err(|e| locate(e, scenario, path))?;
+    let road = match stand {
+        Stand::Road => road,
+        Stand::Roller => {
+            let roller =
+                RollerStand::new(&road, &p.roller).map_err(|e| locate(e, scenario, path))?;
+            road.mounted_on(Ground::Roller(roller))
+        }
+        Stand::Hub => {
+            let mut hub_params = p.hub.clone();
+            if let Some(mode) = overrides.hub_mode {
+                hub_params.mode = mode;
+            }
+            let hub = HubStand::new(&road, &hub_params).map_err(|e| locate(e, scenario, path))?;
+            road.mounted_on(Ground::Hub(Box::new(hub)))
+        }
+    };
     p.driver.validate().map_err(|e| locate(e, scenario, path))?;
     p.run.validate().map_err(|e| locate(e, scenario, path))?;
     let dt_max_ms = 1000.0 * road.max_stable_dt_s();
@@ -193,7 +226,8 @@ pub fn road_setup(scenario: &LoadedScenario, path: Option<&Path>) -> Result<Road
             scenario.source
         );
     }
-    Ok(RoadSetup {
+    Ok(Setup {
+        stand,
         vehicle: road,
         driver,
         cycle,
@@ -206,97 +240,134 @@ pub fn road_setup(scenario: &LoadedScenario, path: Option<&Path>) -> Result<Road
     })
 }
 
-fn write_timeseries(samples: &[Sample], path: &Path) -> Result<()> {
+/// Writes the time series: the road's 32 columns, or all 48 with the dynos' on a stand.
+pub fn write_timeseries(samples: &[Sample], stand: Stand, path: &Path) -> Result<()> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    w.write_record(Sample::COLUMNS)?;
+    let n = Sample::columns_for(stand == Stand::Road);
+    w.write_record(&Sample::COLUMNS[..n])?;
     for s in samples {
-        w.write_record(s.values().iter().map(|v| format!("{v}")))?;
+        w.write_record(s.values()[..n].iter().map(|v| format!("{v}")))?;
     }
     w.flush()?;
     Ok(())
 }
 
-fn series(label: &str, samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Series {
+/// One signal of the samples against time.
+pub fn series(label: &str, samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Series {
     Series {
         label: label.to_string(),
         points: samples.iter().map(|s| (s.t_s, f(s))).collect(),
     }
 }
 
-fn write_plots(result: &RunResult, title: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+fn write_plots(result: &RunResult, title: &str, stand: Stand, dir: &Path) -> Result<Vec<PathBuf>> {
     let s = &result.samples;
     let corners = ["FL", "FR", "RL", "RR"];
-    let plots = [
-        (
-            "speed.svg",
-            LinePlot {
-                title: &format!("{title}: vehicle speed"),
-                x_label: "time [s]",
-                y_label: "speed [km/h]",
-                series: vec![
-                    series("target", s, |x| x.v_target_kmh),
-                    series("vehicle", s, |x| x.v_kmh),
-                ],
-            },
-        ),
-        (
-            "engine_speed.svg",
-            LinePlot {
-                title: &format!("{title}: engine speed"),
-                x_label: "time [s]",
-                y_label: "engine speed [rpm]",
-                series: vec![series("engine", s, |x| x.engine_rpm)],
-            },
-        ),
-        (
-            "engine_torque.svg",
-            LinePlot {
-                title: &format!("{title}: engine torque"),
-                x_label: "time [s]",
-                y_label: "engine torque [N·m]",
-                series: vec![series("engine", s, |x| x.engine_torque_nm)],
-            },
-        ),
-        (
-            "slip.svg",
-            LinePlot {
-                title: &format!("{title}: transient slip per wheel"),
-                x_label: "time [s]",
-                y_label: "slip κ' [-]",
-                series: (0..4)
-                    .map(|i| series(corners[i], s, |x| x.slip[i]))
-                    .collect(),
-            },
-        ),
-    ];
     let mut written = Vec::new();
-    for (name, plot) in plots {
+    let mut emit = |name: &str, what: &str, y_label: &str, series: Vec<Series>| -> Result<()> {
+        let plot = LinePlot {
+            title: &format!("{title}: {what}"),
+            x_label: "time [s]",
+            y_label,
+            series,
+        };
         let path = dir.join(name);
         write_svg(&plot, &path)?;
         written.push(path);
+        Ok(())
+    };
+    emit(
+        "speed.svg",
+        "vehicle speed",
+        "speed [km/h]",
+        vec![
+            series("target", s, |x| x.v_target_kmh),
+            series("vehicle", s, |x| x.v_kmh),
+        ],
+    )?;
+    emit(
+        "engine_speed.svg",
+        "engine speed",
+        "engine speed [rpm]",
+        vec![series("engine", s, |x| x.engine_rpm)],
+    )?;
+    emit(
+        "engine_torque.svg",
+        "engine torque",
+        "engine torque [N·m]",
+        vec![series("engine", s, |x| x.engine_torque_nm)],
+    )?;
+    emit(
+        "slip.svg",
+        "transient slip per wheel",
+        "slip κ' [-]",
+        (0..4)
+            .map(|i| series(corners[i], s, |x| x.slip[i]))
+            .collect(),
+    )?;
+    if stand == Stand::Hub {
+        let mut dyno = vec![];
+        for i in 0..2 {
+            dyno.push(series(&format!("{} set-point", corners[i]), s, |x| {
+                x.dyno_setpoint_rpm[i]
+            }));
+            dyno.push(series(&format!("{} rotor", corners[i]), s, |x| {
+                x.dyno_rpm[i]
+            }));
+        }
+        emit(
+            "dyno_speed.svg",
+            "front dynos, set-point and rotor speed",
+            "speed [rpm]",
+            dyno,
+        )?;
+        emit(
+            "dyno_tracking_error.svg",
+            "virtual wheel less rotor speed",
+            "tracking error [rpm]",
+            (0..4)
+                .map(|i| series(corners[i], s, |x| x.dyno_tracking_error_rpm[i]))
+                .collect(),
+        )?;
     }
     Ok(written)
+}
+
+/// Warns about the dyno limit events: the first ten, then how many more.
+pub fn warn_limit_events(events: &[hubsim_core::run::DynoLimitEvent]) {
+    for e in events.iter().take(10) {
+        eprintln!(
+            "warning: {} dyno on its {} limit from {:.3} s to {:.3} s, asked {:.0} {} beyond it: the stand could not do what the road would; a lighter or stronger dyno is needed for this test",
+            e.corner, e.limit, e.start_s, e.end_s, e.max_excess, e.unit
+        );
+    }
+    if events.len() > 10 {
+        eprintln!(
+            "warning: … and {} more dyno limit events (all in summary.json)",
+            events.len() - 10
+        );
+    }
 }
 
 /// Runs `hubsim run`.
 pub fn run(a: RunArgs) -> Result<()> {
     let scenario = load_scenario(a.scenario.as_deref(), &a.sets)?;
-    let setup = road_setup(&scenario, a.scenario.as_deref())?;
+    let setup = setup(&scenario, a.scenario.as_deref(), &Overrides::default())?;
     let started = std::time::Instant::now();
     let result = setup.run();
     let wall_s = started.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let ts = a.out.join("timeseries.csv");
-    write_timeseries(&result.samples, &ts)?;
+    write_timeseries(&result.samples, setup.stand, &ts)?;
     let title = scenario.params.name.clone().unwrap_or_else(|| "run".into());
-    let plots = write_plots(&result, &title, &a.out)?;
+    let plots = write_plots(&result, &title, setup.stand, &a.out)?;
     let s = &result.summary;
     let summary = json!({
         "scenario": scenario.source,
         "name": title,
-        "stand": "road",
+        "stand": setup.stand.name(),
         "cycle": if setup.timeline.is_some() { serde_json::Value::Null } else { json!(setup.cycle.name) },
         "natural_frequency_hz": s.natural_frequency_hz,
         "damping_ratio": s.damping_ratio,
@@ -316,6 +387,10 @@ pub fn run(a: RunArgs) -> Result<()> {
         "energy_balance_residual_j": s.energy_balance_residual_j,
         "energy_balance_residual_share": s.energy_balance_residual_share,
         "fault": s.fault,
+        "dyno_tracking_error_max_rpm": s.dyno_tracking_error_max_rpm,
+        "dyno_limit_events": s.dyno_limit_events,
+        "controller_rejected_measurements": s.controller_rejected_measurements,
+        "controller_ramped_down": s.controller_ramped_down,
         "wall_time_s": wall_s,
         "real_time_factor": s.duration_s / wall_s.max(1e-9),
         "files": {
@@ -342,17 +417,27 @@ pub fn run(a: RunArgs) -> Result<()> {
             }
         );
     }
+    warn_limit_events(&s.dyno_limit_events);
+    if s.controller_ramped_down {
+        eprintln!(
+            "warning: the controller rejected {} measurement(s) and ramped the dynos down",
+            s.controller_rejected_measurements
+        );
+    }
     if a.json {
         return print_json(&summary);
     }
     match &setup.timeline {
         Some((_, d)) => println!(
-            "{title} ({}) on the road, operator timeline of {d} s",
-            scenario.source
+            "{title} ({}) on the {}, operator timeline of {d} s",
+            scenario.source,
+            setup.stand.name()
         ),
         None => println!(
-            "{title} ({}) on the road, cycle {}",
-            scenario.source, setup.cycle.name
+            "{title} ({}) on the {}, cycle {}",
+            scenario.source,
+            setup.stand.name(),
+            setup.cycle.name
         ),
     }
     if let (Some(f), Some(z)) = (s.natural_frequency_hz, s.damping_ratio) {
@@ -385,6 +470,13 @@ pub fn run(a: RunArgs) -> Result<()> {
         100.0 * s.slip_loss_j / s.wheel_work_positive_j.max(1.0)
     );
     println!("  max |slip|          {:>12.4}", s.max_abs_slip);
+    if let Some(e) = s.dyno_tracking_error_max_rpm {
+        println!(
+            "  dyno tracking error {:>12.2} rpm at most; {} limit event(s)",
+            e,
+            s.dyno_limit_events.len()
+        );
+    }
     println!(
         "  energy residual     {:>12.3} J ({:.2e} of the engine's positive work)",
         s.energy_balance_residual_j, s.energy_balance_residual_share

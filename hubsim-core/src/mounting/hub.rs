@@ -232,6 +232,8 @@ pub struct HubState {
     pub last_feed_forward_nm: [f64; 4],
     /// Its rate of change, filtered [N·m/s].
     pub feed_forward_rate_nm_per_s: [f64; 4],
+    /// The corner's drive was torque-controlled in the last step.
+    pub torque_controlled: [bool; 4],
     /// State of the noise generator (xorshift64*).
     pub noise_state: u64,
 }
@@ -340,6 +342,33 @@ impl HubStand {
             .fold(0.0, f64::max)
     }
 
+    /// The stiffest mode the plant step integrates explicitly [rad/s]: the virtual wheel on its
+    /// tire, `√(C_κ/σ·r²/J_sim)` (tire stiffness at 1.5 × the static load), and the hub on its
+    /// shafts, `√(2·k_ψ/J_hub)`.
+    pub fn stiffest_mode_radps(&self, m: &MountedVehicle) -> f64 {
+        let c = &self.controller;
+        let loads = crate::vehicle::static_and_transfer_loads_n(
+            &c.vehicle.geometry,
+            c.vehicle.test_mass_kg,
+            0.0,
+            0.0,
+        );
+        let mut omega: f64 = 0.0;
+        for i in 0..4 {
+            let input = crate::tire::TireInput::new(0.0, 1.5 * loads[i]);
+            let c_kappa = crate::tire::LongitudinalTire::slip_stiffness_n(&c.tires[i], &input);
+            let r = c.vehicle.dynamic_radius_m[i];
+            let k = c_kappa / c.transient.relaxation_length_m * r * r;
+            omega = omega.max((k / c.corners[i].simulated_inertia_kgm2).sqrt());
+            let axle = i / 2;
+            if m.drive.drives_axle(axle) {
+                let k_shaft = 2.0 * m.axles[axle].stiffness_nm_per_rad;
+                omega = omega.max((k_shaft / self.hub_inertia_kgm2).sqrt());
+            }
+        }
+        omega
+    }
+
     /// Sub-steps of the hub–flange–rotor part in a plant step `dt_s` (`ω·dt_sub ≤ 1`).
     pub fn substeps(&self, dt_s: f64) -> usize {
         ((self.flange_mode_radps() * dt_s).ceil() as usize).max(1)
@@ -433,8 +462,8 @@ impl HubStand {
                     // Torque control: the speed loop waits, bumpless, at the rotor's speed.
                     h.dyno[i].speed_error_integral_rad = 0.0;
                     h.dyno[i].setpoint_radps = h.dyno[i].omega_radps;
-                    h.last_feed_forward_nm[i] = out.torque_nm[i];
                     h.feed_forward_rate_nm_per_s[i] = 0.0;
+                    h.torque_controlled[i] = true;
                     let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
                     let t = out.torque_nm[i];
                     let mut l = crate::dyno::DynoLimits::default();
@@ -451,6 +480,11 @@ impl HubStand {
                     // of the feed-forward by 1 + T_lead/dt, 6 for the heavy dyno, and the loop
                     // through the measured torque goes unstable).
                     let ff = out.torque_nm[i];
+                    if h.torque_controlled[i] {
+                        // Back from torque control: the lead starts from this feed-forward.
+                        h.last_feed_forward_nm[i] = ff;
+                        h.torque_controlled[i] = false;
+                    }
                     let lead_s = if self.lag_compensation {
                         self.dynos[i].torque_time_constant_s + dt
                     } else {

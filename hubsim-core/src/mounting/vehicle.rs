@@ -260,7 +260,8 @@ impl MountedVehicle {
     /// `ω_w = √((C_κ/σ·r² + 2·k_ψ)/J_w)` (tire stiffness at 1.5 × the static load), and the
     /// differential carrier on its shafts in neutral, `ω_c = √(4·k_ψ/J_carrier)`. Symplectic
     /// Euler is stable for `ω·dt < 2`; this returns `1/ω_max`, half that bound, as a margin for
-    /// the damping terms and the load changes.
+    /// the damping terms and the load changes. On a hub stand the virtual wheel (`J_sim` on
+    /// the tire) and the hub on its shafts count too; the flange is sub-stepped.
     pub fn max_stable_dt_s(&self) -> f64 {
         let static_loads = static_and_transfer_loads_n(
             &self.vehicle.geometry,
@@ -288,6 +289,9 @@ impl MountedVehicle {
                         .sqrt(),
                 );
             }
+        }
+        if let Ground::Hub(hub) = &self.ground {
+            omega_max = omega_max.max(hub.stiffest_mode_radps(self));
         }
         1.0 / omega_max
     }
@@ -330,7 +334,28 @@ impl MountedVehicle {
     /// A state rolling at `v_mps` in `gear` with the clutch closed and the engine at the gear's
     /// speed (or idling in neutral).
     pub fn rolling_state(&self, v_mps: f64, gear: u8) -> MountedState {
+        self.rolling_state_with_clutch(v_mps, gear, true)
+    }
+
+    /// A state rolling at `v_mps` in `gear`; with the clutch closed as
+    /// [`MountedVehicle::rolling_state`], with it open the input shaft turns with the carrier
+    /// and the engine idles on its own.
+    pub fn rolling_state_with_clutch(
+        &self,
+        v_mps: f64,
+        gear: u8,
+        clutch_closed: bool,
+    ) -> MountedState {
         let mut s = self.initial_state(v_mps);
+        if !clutch_closed {
+            s.clutch_locked = false;
+            if let Some(i) = self.gearbox.total_ratio(gear) {
+                s.gear = gear;
+                s.omega_in_radps = i * s.omega_carrier_radps;
+            }
+            s.energy.kinetic_start_j = self.kinetic_energy_j(&s);
+            return s;
+        }
         if let Some(i) = self.gearbox.total_ratio(gear) {
             s.gear = gear;
             s.omega_in_radps = i * s.omega_carrier_radps;
