@@ -60,6 +60,9 @@ fn figures(stand: Stand, result: RunResult, dt_out_s: f64) -> Figures {
     }
 }
 
+/// An overlay plot: file name, what, y label, the signal.
+type Overlay = (&'static str, &'static str, &'static str, fn(&Sample) -> f64);
+
 /// RMS of the difference of a signal between two runs, over their common samples.
 fn rms_difference(a: &[Sample], b: &[Sample], f: impl Fn(&Sample) -> f64) -> f64 {
     let n = a.len().min(b.len());
@@ -131,7 +134,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let mut plots = Vec::new();
-    let overlays: [(&str, &str, &str, fn(&Sample) -> f64); 4] = [
+    let overlays: [Overlay; 4] = [
         ("speed.svg", "vehicle speed", "speed [km/h]", |x| x.v_kmh),
         (
             "engine_speed.svg",
