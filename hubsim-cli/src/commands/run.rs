@@ -308,13 +308,11 @@ fn write_plots(result: &RunResult, title: &str, stand: Stand, dir: &Path) -> Res
     )?;
     if stand == Stand::Hub {
         let mut dyno = vec![];
-        for i in 0..2 {
-            dyno.push(series(&format!("{} set-point", corners[i]), s, |x| {
+        for (i, corner) in corners.iter().enumerate().take(2) {
+            dyno.push(series(&format!("{corner} set-point"), s, |x| {
                 x.dyno_setpoint_rpm[i]
             }));
-            dyno.push(series(&format!("{} rotor", corners[i]), s, |x| {
-                x.dyno_rpm[i]
-            }));
+            dyno.push(series(&format!("{corner} rotor"), s, |x| x.dyno_rpm[i]));
         }
         emit(
             "dyno_speed.svg",
