@@ -218,6 +218,10 @@ fn help_on_everything() {
         vec!["tire", "info", "--help"],
         vec!["tire", "curve", "--help"],
         vec!["surface", "list", "--help"],
+        vec!["run", "--help"],
+        vec!["compare", "--help"],
+        vec!["analyze", "slip-loss", "--help"],
+        vec!["coastdown", "fit", "--help"],
     ] {
         let out = hubsim(&args);
         assert!(out.status.success(), "{args:?}");
@@ -462,11 +466,11 @@ fn run_default_scenario_writes_series_summary_and_plots() {
     let e = bad_input(&[
         "run",
         "--set",
-        "stand=hub",
+        "stand=moon",
         "--out",
         dir.to_str().expect("utf8"),
     ]);
-    assert!(e.contains("not available"), "{e}");
+    assert!(e.contains("moon") && e.contains("roller"), "{e}");
     let e = bad_input(&[
         "run",
         "--set",
@@ -475,6 +479,181 @@ fn run_default_scenario_writes_series_summary_and_plots() {
         dir.to_str().expect("utf8"),
     ]);
     assert!(e.contains("unknown surface"), "{e}");
+}
+
+#[test]
+fn run_on_the_hub_stand_writes_dyno_signals_and_limits() {
+    let dir = tmp("run-hub");
+    let v = json_of(&hubsim(&[
+        "run",
+        "--set",
+        "stand=hub",
+        "--set",
+        "cycle=us06",
+        "--out",
+        dir.to_str().expect("utf8"),
+        "--json",
+    ]));
+    assert_eq!(v["stand"], "hub");
+    let track = v["dyno_tracking_error_max_rpm"].as_f64().expect("tracking");
+    assert!(track > 0.0 && track < 100.0, "{track}");
+    assert!(v["dyno_limit_events"].is_array());
+    assert_eq!(v["controller_ramped_down"], false);
+    let series = std::fs::read_to_string(dir.join("timeseries.csv")).expect("series");
+    let header: Vec<&str> = series.lines().next().expect("header").split(',').collect();
+    assert_eq!(header.len(), 48);
+    for col in [
+        "dyno_setpoint_fl_rpm",
+        "dyno_fl_rpm",
+        "dyno_tracking_error_fl_rpm",
+        "dyno_torque_fl_nm",
+    ] {
+        assert!(header.contains(&col), "{col}");
+    }
+    for plot in ["dyno_speed.svg", "dyno_tracking_error.svg"] {
+        assert!(std::fs::read_to_string(dir.join(plot))
+            .expect("plot")
+            .starts_with("<svg"));
+    }
+    // The road writes the 32 columns without dynos.
+    let road = tmp("run-road-cols");
+    json_of(&hubsim(&[
+        "run",
+        "--set",
+        "cycle=us06",
+        "--out",
+        road.to_str().expect("utf8"),
+        "--json",
+    ]));
+    let series = std::fs::read_to_string(road.join("timeseries.csv")).expect("series");
+    assert_eq!(
+        series.lines().next().expect("header").split(',').count(),
+        32
+    );
+    // Bad stand parameters are named.
+    let e = bad_input(&["run", "--set", "stand=hub", "--set", "hub.dyno=medium"]);
+    assert!(e.contains("hub.dyno") && e.contains("light_330kw"), "{e}");
+    let e = bad_input(&[
+        "run",
+        "--set",
+        "stand=hub",
+        "--set",
+        "hub.hub_inertia_kgm2=0.9",
+    ]);
+    assert!(e.contains("simulated_inertia"), "{e}");
+    let e = bad_input(&[
+        "run",
+        "--set",
+        "stand=roller",
+        "--set",
+        "roller.set_f0_n=50",
+    ]);
+    assert!(e.contains("set coefficients"), "{e}");
+}
+
+#[test]
+fn an_aggressive_launch_on_the_heavy_dyno_reports_its_limits() {
+    let dir = tmp("launch-heavy");
+    let out = hubsim(&[
+        "run",
+        "examples/scenarios/aggressive-launch-hub-heavy.toml",
+        "--out",
+        dir.to_str().expect("utf8"),
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let v = json_of(&out);
+    let events = v["dyno_limit_events"].as_array().expect("events");
+    assert!(!events.is_empty(), "the heavy dyno is limited");
+    for e in events {
+        for key in ["corner", "limit", "start_s", "end_s", "max_excess", "unit"] {
+            assert!(!e[key].is_null(), "{key} in {e}");
+        }
+    }
+    assert!(
+        stderr.contains("warning:") && stderr.contains("limit"),
+        "said on stderr too: {stderr}"
+    );
+    // The light dyno does the same launch without a limit.
+    let v = json_of(&hubsim(&[
+        "run",
+        "examples/scenarios/aggressive-launch-hub-heavy.toml",
+        "--set",
+        "hub.dyno=light_330kw",
+        "--out",
+        dir.to_str().expect("utf8"),
+        "--json",
+    ]));
+    assert_eq!(v["dyno_limit_events"].as_array().expect("events").len(), 0);
+}
+
+#[test]
+fn compare_tip_in_on_road_and_hub() {
+    let dir = tmp("compare");
+    let v = json_of(&hubsim(&[
+        "compare",
+        "examples/scenarios/tip-in-road.toml",
+        "--stands",
+        "road,hub",
+        "--out",
+        dir.to_str().expect("utf8"),
+        "--json",
+    ]));
+    assert_eq!(v["reference"], "road");
+    let rows = v["stands"].as_array().expect("rows");
+    assert_eq!(rows.len(), 2);
+    let f_road = rows[0]["natural_frequency_hz"].as_f64().expect("road f");
+    let f_hub = rows[1]["natural_frequency_hz"].as_f64().expect("hub f");
+    assert!(
+        (f_hub - f_road).abs() / f_road < 0.03,
+        "{f_hub} vs {f_road}"
+    );
+    let dz = rows[1]["vs_reference"]["damping_ratio_pct"]
+        .as_f64()
+        .expect("Δζ");
+    assert!(dz.abs() < 20.0, "{dz} %");
+    for plot in [
+        "speed.svg",
+        "engine_speed.svg",
+        "engine_torque.svg",
+        "hub_torque_fl.svg",
+    ] {
+        assert!(std::fs::read_to_string(dir.join(plot))
+            .expect("plot")
+            .starts_with("<svg"));
+    }
+    assert!(dir.join("compare.json").is_file());
+    let e = bad_input(&["compare", "--stands", "road,moon"]);
+    assert!(e.contains("moon"), "{e}");
+    let e = bad_input(&["compare", "--stands", "road"]);
+    assert!(e.contains("at least two"), "{e}");
+}
+
+#[test]
+fn analyze_slip_loss_rows() {
+    let v = json_of(&hubsim(&[
+        "analyze",
+        "slip-loss",
+        "--set",
+        "cycle=wltc_class1",
+        "--slip-slope",
+        "34,17",
+        "--json",
+    ]));
+    let rows = v["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 2);
+    let lost: Vec<f64> = rows
+        .iter()
+        .map(|r| r["lost_energy_pct"].as_f64().expect("pct"))
+        .collect();
+    assert_eq!(rows[0]["slip_slope"], 34.0);
+    // D18: the share is about the mean slip under traction, and D5: slip = F/(Cx·Fz), so halving
+    // the slip slope about doubles it (measured over the whole cycle, not exactly: ±20 %).
+    let ratio = lost[1] / lost[0];
+    assert!(lost[0] > 0.0 && lost[0] < 2.0, "{lost:?}");
+    assert!((1.6..=2.4).contains(&ratio), "{ratio}");
+    let e = bad_input(&["analyze", "slip-loss", "--slip-slope", "0"]);
+    assert!(e.contains("cx"), "{e}");
 }
 
 #[test]
@@ -506,7 +685,7 @@ fn every_example_scenario_runs() {
         );
         n += 1;
     }
-    assert!(n >= 6, "{n} example scenarios");
+    assert!(n >= 15, "{n} example scenarios");
     // The tip-in reports the driveline mode in the 5–10 Hz of DOMAIN.md §1.
     let out = tmp("tip");
     let v = json_of(&hubsim(&[
