@@ -413,6 +413,7 @@ impl HubStand {
 
     /// One plant-and-controller step: the controller with last step's measurements, the drives'
     /// speed controllers, then hubs, flanges and rotors in sub-steps, then the measurement.
+    #[inline(always)] // one call site: the mounting's step
     pub(crate) fn step_corners(
         &self,
         m: &MountedVehicle,

@@ -18,6 +18,7 @@ use crate::vehicle::static_and_transfer_loads_n;
 
 /// Advances the wheels, tires and body on the road by `dt` \[s\], with the hub torques of this
 /// step in `sig`; fills the tire signals.
+#[inline(always)] // one call site: the mounting's step
 pub(crate) fn step_corners(
     m: &MountedVehicle,
     s: &mut MountedState,

@@ -248,6 +248,7 @@ impl RollerStand {
     }
 
     /// Advances the wheels on the drums, the drums and the motor by `dt` \[s\].
+    #[inline(always)] // one call site: the mounting's step
     pub(crate) fn step_corners(
         &self,
         m: &MountedVehicle,
