@@ -12,8 +12,8 @@
 //! J_rotor·dω_r/dt  = T_f + T_drive                   dφ/dt = ω_hub − ω_rotor
 //! ```
 //!
-//! The flange is measured (Gaussian noise of a set standard deviation, then a first-order
-//! filter) and the measurement goes to the controller model, which integrates the virtual wheel
+//! The flange is measured (approximately Gaussian noise of a set standard deviation, then a
+//! first-order filter) and the measurement goes to the controller model, which integrates the virtual wheel
 //! with the inertia the real hub does not have, `J_sim = J_wheel − J_hub` (the hub's own inertia
 //! is real and upstream of the flange: counted once), the tire, the vehicle and the road load,
 //! and returns a speed set-point and a torque feed-forward per dyno. The drive's speed
@@ -145,7 +145,8 @@ pub struct HubStandParams {
     pub mode: HubMode,
     /// Lead the torque feed-forward by the drive's time constant plus one step (the measured
     /// torque in it is one step old), default true. Without it the light dyno's driveline mode
-    /// on a tip-in is 0.8 % low in frequency and 6 % low in damping, with it 0.4 % and +4 %.
+    /// on a tip-in is 0.5 % low in frequency and 9 % low in damping, with it 0.04 % and 0.5 %
+    /// (docs/stands.md).
     #[serde(default = "yes")]
     pub lag_compensation: bool,
     /// Below this hub speed [rad/s] the dyno applies the virtual tire's reaction instead of
@@ -587,13 +588,14 @@ impl HubStand {
 
         // 4. The flange measurement for the next step: noise, then the filter.
         let a = dt / (self.torque_filter_s + dt);
-        let (n0, n1) = gaussian_pair(&mut h.noise_state);
-        let (n2, n3) = gaussian_pair(&mut h.noise_state);
-        let noise = [n0, n1, n2, n3];
         for i in 0..4 {
             let rel = s.omega_wheel_radps[i] - h.dyno[i].omega_radps;
             let t_f = k_f * h.flange_twist_rad[i] + c_f * rel;
-            let noisy = t_f + self.torque_noise_nm * noise[i];
+            let noisy = if self.torque_noise_nm > 0.0 {
+                t_f + self.torque_noise_nm * normal(&mut h.noise_state)
+            } else {
+                t_f
+            };
             h.measured_torque_nm[i] += a * (noisy - h.measured_torque_nm[i]);
             sig.dyno.flange_torque_nm[i] = h.measured_torque_nm[i];
         }
@@ -617,12 +619,13 @@ fn uniform(state: &mut u64) -> f64 {
     ((x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 1.0) / (1u64 << 53) as f64
 }
 
-/// Two independent standard normal deviates (Box–Muller; deterministic, so runs repeat bit for
-/// bit).
-fn gaussian_pair(state: &mut u64) -> (f64, f64) {
-    let radius = (-2.0 * uniform(state).ln()).sqrt();
-    let (sin, cos) = (2.0 * std::f64::consts::PI * uniform(state)).sin_cos();
-    (radius * cos, radius * sin)
+/// An approximately standard normal deviate: the sum of four uniforms, centred and scaled to
+/// unit variance (Irwin–Hall; bounded at ±3.46, kurtosis −0.3 — a measurement noise, not a
+/// statistics library). Deterministic, so runs repeat bit for bit, and four times cheaper here
+/// than Box–Muller's logarithm and sine.
+fn normal(state: &mut u64) -> f64 {
+    let sum = uniform(state) + uniform(state) + uniform(state) + uniform(state);
+    (sum - 2.0) * 3.0f64.sqrt()
 }
 
 #[cfg(test)]
@@ -630,15 +633,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn noise_is_standard_normal() {
+    fn noise_has_zero_mean_and_unit_variance() {
         let mut s = 0x9E37_79B9_7F4A_7C15u64;
         let n = 200_000;
-        let xs: Vec<f64> = (0..n / 2)
-            .flat_map(|_| {
-                let (a, b) = gaussian_pair(&mut s);
-                [a, b]
-            })
-            .collect();
+        let xs: Vec<f64> = (0..n).map(|_| normal(&mut s)).collect();
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         // Standard errors: mean 1/√n = 0.0022, variance √(2/n) = 0.0032.
