@@ -7,12 +7,9 @@
 //! twice); normal loads from the pitch–heave body model (or quasi-statically) plus the operator's
 //! offsets.
 
-use crate::mounting::vehicle::{
-    braked_body, MountedState, MountedVehicle, StepSignals, VehicleCommand,
-};
-use crate::rolling_resistance::RollingInput;
+use crate::mounting::contact::{advance_deflection, advance_wheel, contact, Contact};
+use crate::mounting::vehicle::{MountedState, MountedVehicle, StepSignals, VehicleCommand};
 use crate::surface::CornerSurfaces;
-use crate::tire::{LongitudinalTire, TireInput};
 use crate::vehicle::body::{self, BodyModel};
 use crate::vehicle::static_and_transfer_loads_n;
 
@@ -44,26 +41,13 @@ pub(crate) fn step_corners(
         sig.fz_n[i] = (sig.fz_n[i] + cmd.load_offsets_n[i]).max(0.0);
     }
     let mu = surfaces.mu_at(v);
-    let mut rr_torque = [0.0; 4];
+    let mut contacts = [Contact::default(); 4];
     let mut rr_force_total = 0.0;
     for i in 0..4 {
-        let r = m.radius(i);
-        let slip_speed = s.omega_wheel_radps[i] * r - v;
-        let slip = m.transient.slip(s.deflection_m[i]);
-        sig.slip[i] = slip;
-        sig.fx_n[i] = m.tires[i].fx_n(&TireInput::new(slip, sig.fz_n[i]).with_mu(mu[i]))
-            + m.transient.damping_force_n(slip_speed, v) * (sig.fz_n[i] > 0.0) as u8 as f64;
-        if let Some(rr) = &m.rolling[i] {
-            rr_torque[i] = rr.torque_nm(&RollingInput {
-                v_mps: s.omega_wheel_radps[i] * r,
-                fz_n: sig.fz_n[i],
-                fx_n: sig.fx_n[i],
-                r_m: r,
-                pressure_pa: None,
-                camber_rad: 0.0,
-            });
-            rr_force_total += -rr_torque[i] / r;
-        }
+        contacts[i] = contact(m, s, i, v, sig.fz_n[i], mu[i], 1.0);
+        sig.slip[i] = contacts[i].slip;
+        sig.fx_n[i] = contacts[i].fx_n;
+        rr_force_total += -contacts[i].rr_torque_nm / m.radius(i);
     }
     sig.road_force_n = m
         .vehicle
@@ -77,19 +61,8 @@ pub(crate) fn step_corners(
     let mut hub_power = 0.0;
     let mut wheel_avg = [0.0; 4];
     for i in 0..4 {
-        let r = m.radius(i);
-        let j_w = m.vehicle.wheel_inertia_kgm2[i];
-        let w0 = s.omega_wheel_radps[i];
-        let others = sig.hub_torque_nm[i] - sig.fx_n[i] * r + rr_torque[i];
-        let (w1, t_b, holding) = braked_body(j_w, w0, others, caps[i], dt);
-        s.omega_wheel_radps[i] = w1;
-        s.brake_holding[i] = holding;
-        sig.brake_torque_nm[i] = t_b;
-        let w_avg = 0.5 * (w0 + w1);
-        wheel_avg[i] = w_avg;
-        s.energy.brake_loss_j += t_b * w_avg * dt;
-        s.energy.rolling_loss_j += -rr_torque[i] * w_avg * dt;
-        hub_power += sig.hub_torque_nm[i] * w_avg;
+        wheel_avg[i] = advance_wheel(m, s, i, &contacts[i], caps[i], dt, sig);
+        hub_power += sig.hub_torque_nm[i] * wheel_avg[i];
         fx_total += sig.fx_n[i];
     }
     s.energy.wheel_work_positive_j += hub_power.max(0.0) * dt;
@@ -122,9 +95,6 @@ pub(crate) fn step_corners(
 
     // Tire deflections from the new speeds.
     for i in 0..4 {
-        let slip_speed = s.omega_wheel_radps[i] * m.radius(i) - s.v_mps;
-        s.deflection_m[i] =
-            m.transient
-                .advance_deflection(s.deflection_m[i], slip_speed, s.v_mps, dt);
+        advance_deflection(m, s, i, s.v_mps, dt);
     }
 }

@@ -28,12 +28,10 @@
 use serde::Deserialize;
 
 use crate::error::{check_range, Result};
-use crate::mounting::vehicle::{
-    braked_body, MountedState, MountedVehicle, StepSignals, VehicleCommand,
-};
+use crate::mounting::contact::{advance_deflection, advance_wheel, contact};
+use crate::mounting::vehicle::{MountedState, MountedVehicle, StepSignals, VehicleCommand};
 use crate::rolling_resistance::RollingInput;
 use crate::surface::CornerSurfaces;
-use crate::tire::{LongitudinalTire, TireInput};
 use crate::vehicle::static_and_transfer_loads_n;
 use crate::vehicle::RoadLoad;
 
@@ -271,34 +269,11 @@ impl RollerStand {
             if !self.on_drums[i / 2] {
                 continue;
             }
-            let r = m.radius(i);
-            let slip_speed = s.omega_wheel_radps[i] * r - v;
-            let slip = m.transient.slip(s.deflection_m[i]);
-            sig.slip[i] = slip;
-            sig.fx_n[i] = m.tires[i].fx_n(&TireInput::new(slip, fz[i]).with_mu(mu[i]))
-                + m.transient.damping_force_n(slip_speed, v) * f64::from(u8::from(fz[i] > 0.0));
-            let rr_torque = m.rolling[i].as_ref().map_or(0.0, |rr| {
-                rr.torque_nm(&RollingInput {
-                    v_mps: s.omega_wheel_radps[i] * r,
-                    fz_n: fz[i],
-                    fx_n: sig.fx_n[i],
-                    r_m: r,
-                    pressure_pa: None,
-                    camber_rad: 0.0,
-                }) * self.curvature_factor[i]
-            });
-            let j_w = m.vehicle.wheel_inertia_kgm2[i];
-            let w0 = s.omega_wheel_radps[i];
-            let others = sig.hub_torque_nm[i] - sig.fx_n[i] * r + rr_torque;
-            let (w1, t_b, holding) = braked_body(j_w, w0, others, caps[i], dt);
-            s.omega_wheel_radps[i] = w1;
-            s.brake_holding[i] = holding;
-            sig.brake_torque_nm[i] = t_b;
-            let w_avg = 0.5 * (w0 + w1);
-            wheel_avg[i] = w_avg;
-            s.energy.brake_loss_j += t_b * w_avg * dt;
-            s.energy.rolling_loss_j += -rr_torque * w_avg * dt;
-            hub_power += sig.hub_torque_nm[i] * w_avg;
+            let c = contact(m, s, i, v, fz[i], mu[i], self.curvature_factor[i]);
+            sig.slip[i] = c.slip;
+            sig.fx_n[i] = c.fx_n;
+            wheel_avg[i] = advance_wheel(m, s, i, &c, caps[i], dt, sig);
+            hub_power += sig.hub_torque_nm[i] * wheel_avg[i];
             fx_total += sig.fx_n[i];
         }
         sig.fz_n = fz;
@@ -332,10 +307,7 @@ impl RollerStand {
 
         for i in 0..4 {
             if self.on_drums[i / 2] {
-                let slip_speed = s.omega_wheel_radps[i] * m.radius(i) - s.v_mps;
-                s.deflection_m[i] =
-                    m.transient
-                        .advance_deflection(s.deflection_m[i], slip_speed, s.v_mps, dt);
+                advance_deflection(m, s, i, s.v_mps, dt);
             }
         }
     }
