@@ -40,6 +40,7 @@ use crate::error::{check_range, Result};
 use crate::friction::stick_or_slip;
 use crate::mounting::vehicle::{MountedState, MountedVehicle, StepSignals, VehicleCommand};
 use crate::surface::CornerSurfaces;
+use crate::vehicle::PerWheel;
 
 /// Which dynamometer: a name of a bundled sizing example or a full `[hub.dyno]` table.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -96,6 +97,9 @@ fn noise() -> f64 {
 fn filter_ms() -> f64 {
     0.5
 }
+fn no_damping() -> PerWheel {
+    PerWheel::All(0.0)
+}
 fn yes() -> bool {
     true
 }
@@ -131,16 +135,23 @@ pub struct HubStandParams {
     /// Time constant of the measurement filter \[ms\] (default 0.5).
     #[serde(default = "filter_ms")]
     pub torque_filter_ms: f64,
-    /// Inertia the controller simulates per corner [kg·m²] (default: the wheel's inertia less
-    /// the hub's, `J_wheel − J_hub`).
+    /// Inertia the controller simulates [kg·m²], one number or `[FL, FR, RL, RR]` (default: the
+    /// wheel's inertia less the hub's, `J_wheel − J_hub`).
     #[serde(default)]
-    pub simulated_inertia_kgm2: Option<f64>,
-    /// Damping of the virtual wheel to the measured hub speed [N·m·s/rad] (default 0: the hub
-    /// speed is not used).
+    pub simulated_inertia_kgm2: Option<PerWheel>,
+    /// Damping of the virtual wheel to the measured hub speed [N·m·s/rad], one number or
+    /// `[FL, FR, RL, RR]` (default 0).
+    #[serde(default = "no_damping")]
+    pub damping_nms_per_rad: PerWheel,
+    /// Wheel speed of the `constant_speed` mode \[rpm\].
     #[serde(default)]
-    pub damping_nms_per_rad: f64,
+    pub constant_speed_rpm: f64,
+    /// Torque each driven dyno absorbs in the `constant_torque` mode [N·m].
+    #[serde(default)]
+    pub constant_torque_nm: f64,
     /// Controller mode: `wheel_slip` (default), `rigid` (wheel-slip mode without slip),
-    /// `road_load_torque` (torque mode with inertia compensation, no slip).
+    /// `road_load_torque` (torque mode with inertia compensation, no slip), `constant_speed`,
+    /// `constant_torque`.
     #[serde(default)]
     pub mode: HubMode,
     /// Lead the torque feed-forward by the drive's time constant plus one step (the measured
@@ -171,7 +182,9 @@ impl Default for HubStandParams {
             torque_noise_nm: noise(),
             torque_filter_ms: filter_ms(),
             simulated_inertia_kgm2: None,
-            damping_nms_per_rad: 0.0,
+            damping_nms_per_rad: no_damping(),
+            constant_speed_rpm: 0.0,
+            constant_torque_nm: 0.0,
             mode: HubMode::WheelSlip,
             lag_compensation: true,
             low_speed_band_radps: low_speed_band(),
@@ -192,6 +205,10 @@ pub enum HubMode {
     Rigid,
     /// Road-load torque with inertia compensation.
     RoadLoadTorque,
+    /// Every dyno at `constant_speed_rpm`.
+    ConstantSpeed,
+    /// Every driven dyno absorbing `constant_torque_nm`.
+    ConstantTorque,
 }
 
 /// The validated hub stand.
@@ -259,7 +276,17 @@ impl HubStand {
         )?;
         check_range("hub.torque_noise_nm", p.torque_noise_nm, 0.0, 1e3)?;
         check_range("hub.torque_filter_ms", p.torque_filter_ms, 0.0, 100.0)?;
-        check_range("hub.damping_nms_per_rad", p.damping_nms_per_rad, 0.0, 1e4)?;
+        let damping = p.damping_nms_per_rad.values();
+        for (i, d) in damping.iter().enumerate() {
+            check_range(&format!("hub.damping_nms_per_rad[{i}]"), *d, 0.0, 1e4)?;
+        }
+        check_range(
+            "hub.constant_speed_rpm",
+            p.constant_speed_rpm,
+            -5000.0,
+            5000.0,
+        )?;
+        check_range("hub.constant_torque_nm", p.constant_torque_nm, -1e5, 1e5)?;
         check_range("hub.fault_hold_s", p.fault_hold_s, 0.0, 10.0)?;
         check_range(
             "hub.low_speed_band_radps",
@@ -270,11 +297,12 @@ impl HubStand {
         check_range("hub.ramp_down_rpm_per_s", p.ramp_down_rpm_per_s, 1.0, 1e5)?;
         let mut corners = [CornerSettings {
             simulated_inertia_kgm2: 0.0,
-            damping_nms_per_rad: p.damping_nms_per_rad,
+            damping_nms_per_rad: 0.0,
         }; 4];
         for i in 0..4 {
+            corners[i].damping_nms_per_rad = damping[i];
             let j = match p.simulated_inertia_kgm2 {
-                Some(j) => j,
+                Some(j) => j.values()[i],
                 None => vehicle.vehicle.wheel_inertia_kgm2[i] - p.hub_inertia_kgm2,
             };
             if !(j.is_finite() && j >= 0.05) {
@@ -300,8 +328,10 @@ impl HubStand {
             dynos: [dyno; 4],
             driven,
             mode: match p.mode {
+                HubMode::WheelSlip | HubMode::Rigid => ControllerMode::WheelSlip,
                 HubMode::RoadLoadTorque => ControllerMode::RoadLoadTorque,
-                _ => ControllerMode::WheelSlip,
+                HubMode::ConstantSpeed => ControllerMode::ConstantSpeed(p.constant_speed_rpm),
+                HubMode::ConstantTorque => ControllerMode::ConstantTorque(p.constant_torque_nm),
             },
             rigid: p.mode == HubMode::Rigid,
             // A hub torque beyond three times the dyno's peak torque is not a measurement.
@@ -459,62 +489,65 @@ impl HubStand {
         // 2. The drives' speed controllers (in the torque mode the drive applies the demand).
         let mut demand = [0.0; 4];
         for i in 0..4 {
-            let (d, limits) =
-                if matches!(c.mode, ControllerMode::RoadLoadTorque) || out.torque_control[i] {
-                    // Torque control: the speed loop waits, bumpless, at the rotor's speed.
-                    h.dyno[i].speed_error_integral_rad = 0.0;
-                    h.dyno[i].setpoint_radps = h.dyno[i].omega_radps;
-                    h.feed_forward_rate_nm_per_s[i] = 0.0;
-                    h.torque_controlled[i] = true;
-                    let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
-                    let t = out.torque_nm[i];
-                    let mut l = crate::dyno::DynoLimits::default();
-                    if t.abs() > t_max {
-                        l.torque_excess_nm = t.abs() - t_max;
-                    }
-                    (t.clamp(-t_max, t_max), l)
-                } else {
-                    // Lag compensation: the drive's torque follows its demand with the time constant
-                    // τ, and the measured torque in the feed-forward is one step old, so the
-                    // feed-forward is sent ahead by T_lead = τ + dt: T_ff + T_lead·dT_ff/dt, the
-                    // rate filtered with the time constant T_lead, so that the lead's gain at high
-                    // frequency is at most 2 (an unfiltered lead multiplies the step-to-step jitter
-                    // of the feed-forward by 1 + T_lead/dt, 6 for the heavy dyno, and the loop
-                    // through the measured torque goes unstable).
-                    let ff = out.torque_nm[i];
-                    if h.torque_controlled[i] {
-                        // Back from torque control: the lead starts from this feed-forward.
-                        h.last_feed_forward_nm[i] = ff;
-                        h.torque_controlled[i] = false;
-                    }
-                    let lead_s = if self.lag_compensation {
-                        self.dynos[i].torque_time_constant_s + dt
-                    } else {
-                        0.0
-                    };
-                    let rate = (ff - h.last_feed_forward_nm[i]) / dt;
+            let (d, limits) = if matches!(
+                c.mode,
+                ControllerMode::RoadLoadTorque | ControllerMode::ConstantTorque(_)
+            ) || out.torque_control[i]
+            {
+                // Torque control: the speed loop waits, bumpless, at the rotor's speed.
+                h.dyno[i].speed_error_integral_rad = 0.0;
+                h.dyno[i].setpoint_radps = h.dyno[i].omega_radps;
+                h.feed_forward_rate_nm_per_s[i] = 0.0;
+                h.torque_controlled[i] = true;
+                let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
+                let t = out.torque_nm[i];
+                let mut l = crate::dyno::DynoLimits::default();
+                if t.abs() > t_max {
+                    l.torque_excess_nm = t.abs() - t_max;
+                }
+                (t.clamp(-t_max, t_max), l)
+            } else {
+                // Lag compensation: the drive's torque follows its demand with the time constant
+                // τ, and the measured torque in the feed-forward is one step old, so the
+                // feed-forward is sent ahead by T_lead = τ + dt: T_ff + T_lead·dT_ff/dt, the
+                // rate filtered with the time constant T_lead, so that the lead's gain at high
+                // frequency is at most 2 (an unfiltered lead multiplies the step-to-step jitter
+                // of the feed-forward by 1 + T_lead/dt, 6 for the heavy dyno, and the loop
+                // through the measured torque goes unstable).
+                let ff = out.torque_nm[i];
+                if h.torque_controlled[i] {
+                    // Back from torque control: the lead starts from this feed-forward.
                     h.last_feed_forward_nm[i] = ff;
-                    h.feed_forward_rate_nm_per_s[i] +=
-                        dt / (lead_s + dt) * (rate - h.feed_forward_rate_nm_per_s[i]);
-                    let lead = lead_s * h.feed_forward_rate_nm_per_s[i];
-                    // The lead is the controller's own compensation, not torque the test asks
-                    // for: it is kept within the torque the drive has left (a step in the measured
-                    // torque, at a clutch engagement, would otherwise kick the demand past the
-                    // limit for a few milliseconds and be reported as the test exceeding it).
-                    let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
-                    let led = if ff.abs() <= t_max {
-                        (ff + lead).clamp(-t_max, t_max)
-                    } else {
-                        ff
-                    };
-                    drive_demand(
-                        &self.dynos[i],
-                        &mut h.dyno[i],
-                        out.speed_setpoint_radps[i],
-                        led,
-                        dt,
-                    )
+                    h.torque_controlled[i] = false;
+                }
+                let lead_s = if self.lag_compensation {
+                    self.dynos[i].torque_time_constant_s + dt
+                } else {
+                    0.0
                 };
+                let rate = (ff - h.last_feed_forward_nm[i]) / dt;
+                h.last_feed_forward_nm[i] = ff;
+                h.feed_forward_rate_nm_per_s[i] +=
+                    dt / (lead_s + dt) * (rate - h.feed_forward_rate_nm_per_s[i]);
+                let lead = lead_s * h.feed_forward_rate_nm_per_s[i];
+                // The lead is the controller's own compensation, not torque the test asks
+                // for: it is kept within the torque the drive has left (a step in the measured
+                // torque, at a clutch engagement, would otherwise kick the demand past the
+                // limit for a few milliseconds and be reported as the test exceeding it).
+                let t_max = self.dynos[i].torque_limit_nm(h.dyno[i].omega_radps);
+                let led = if ff.abs() <= t_max {
+                    (ff + lead).clamp(-t_max, t_max)
+                } else {
+                    ff
+                };
+                drive_demand(
+                    &self.dynos[i],
+                    &mut h.dyno[i],
+                    out.speed_setpoint_radps[i],
+                    led,
+                    dt,
+                )
+            };
             demand[i] = d;
             // What the controller had to cut, and what the drive met.
             let e = &out.excess[i];
