@@ -155,11 +155,27 @@ pub fn simulate_road_coastdown(
     m_eff_kg: f64,
     dt_s: f64,
 ) -> (Vec<CoastdownRow>, usize) {
+    let trace = coastdown_trace(vehicle, surfaces, top_kmh, 0.0, dt_s);
+    let steps = trace.len() - 1;
+    (rows_of_trace(&trace, top_kmh, m_eff_kg), steps)
+}
+
+/// The speed trace `(t_s, v_mps)` of a coast-down of a mounted vehicle (any mounting) in
+/// neutral from 10 km/h above `top_kmh` to 10 km/h, against a headwind `headwind_mps` (negative:
+/// tailwind), one sample per step.
+pub fn coastdown_trace(
+    vehicle: &crate::mounting::vehicle::MountedVehicle,
+    surfaces: &crate::surface::CornerSurfaces,
+    top_kmh: f64,
+    headwind_mps: f64,
+    dt_s: f64,
+) -> Vec<(f64, f64)> {
     use crate::mounting::vehicle::VehicleCommand;
     let mut state = vehicle.rolling_state((top_kmh + 10.0) / 3.6, 0);
     let cmd = VehicleCommand {
         clutch: 1.0,
         gear: 0,
+        headwind_mps,
         ..VehicleCommand::default()
     };
     let mut trace = vec![(0.0, state.v_mps)];
@@ -169,7 +185,7 @@ pub fn simulate_road_coastdown(
         steps += 1;
         trace.push((state.t_s, state.v_mps));
     }
-    (rows_of_trace(&trace, top_kmh, m_eff_kg), steps)
+    trace
 }
 
 #[cfg(test)]

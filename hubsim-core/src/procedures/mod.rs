@@ -1,4 +1,7 @@
 //! Set-up procedures that give the models their parameters (DOMAIN.md §5).
 
+pub mod align;
 pub mod coastdown;
 pub mod coastdown_fit;
+pub mod coastdown_log;
+pub mod least_squares;

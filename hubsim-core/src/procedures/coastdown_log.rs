@@ -1,0 +1,242 @@
+//! Coast-down from raw speed logs (D12; UN GTR No. 15 Annex 4): interval times from each run's
+//! speed trace, then [`crate::procedures::coastdown_fit`], then the correction to reference
+//! conditions.
+//!
+//! Interval times from measured speed: the time at which a run passes `v_j ± Δv` is not the
+//! first sample below it (noise would make it early) but the value at that speed of a straight
+//! line `t = a + b·v` fitted to the run's samples within ±1 km/h of it, refitted without the
+//! points more than 3 robust standard deviations (1.4826 × the median absolute residual) off
+//! (spikes). Only the coasting part of a
+//! run counts: from its highest speed on.
+//!
+//! Correction to reference conditions (GTR 15 Annex 4 §4.5.5, reference 20 °C, 100 kPa, still
+//! air, test mass; the regulation's default K0 = 8.6·10⁻³ per K for the rolling resistance):
+//! `K2 = (T/293 K)·(100 kPa/P)` (air density), `w1 = 3.6²·f2·v_w²` (stationary-anemometry wind
+//! correction, v_w the average wind speed along the track), `K1 = f0·(1 − TM/m_av)` (test mass),
+//! and `f0* = (f0 − w1 − K1)·(1 + K0·(T − 20))`, `f1* = f1·(1 + K0·(T − 20))`, `f2* = K2·f2`.
+
+use crate::error::{Error, Result};
+use crate::procedures::coastdown_fit::IntervalTime;
+use crate::procedures::least_squares;
+
+/// One coast-down run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoastdownRun {
+    /// The run's name (from the log's run column).
+    pub label: String,
+    /// Direction b (else a).
+    pub direction_b: bool,
+    /// Time stamps \[s\], increasing.
+    pub time_s: Vec<f64>,
+    /// Speed [m/s].
+    pub speed_mps: Vec<f64>,
+}
+
+/// Half-width of the band around a crossing speed used for the local line [km/h].
+const CROSSING_BAND_KMH: f64 = 1.0;
+
+/// The time at which the coasting part of a run passes `v_kmh`, from a local straight line.
+fn crossing_time_s(t: &[f64], v_kmh: &[f64], target_kmh: f64) -> Option<f64> {
+    let (mut ts, mut vs): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(v_kmh)
+        .filter(|(_, &v)| (v - target_kmh).abs() <= CROSSING_BAND_KMH)
+        .map(|(&t, &v)| (t, v))
+        .unzip();
+    for _ in 0..2 {
+        if ts.len() < 5 {
+            return None;
+        }
+        let ones = vec![1.0; ts.len()];
+        let f = least_squares::fit(&[&ones, &vs], &ts, "crossing").ok()?;
+        // Robust scale: 1.4826 × the median absolute residual (the standard deviation for
+        // normal scatter, blind to a few spikes).
+        let mut abs: Vec<f64> = f.residuals.iter().map(|r| r.abs()).collect();
+        abs.sort_by(f64::total_cmp);
+        let sigma = 1.4826 * abs[abs.len() / 2];
+        let keep: Vec<bool> = f.residuals.iter().map(|r| r.abs() <= 3.0 * sigma).collect();
+        if keep.iter().all(|&k| k) || sigma == 0.0 {
+            return Some(f.coefficients[0] + f.coefficients[1] * target_kmh);
+        }
+        let (t2, v2): (Vec<f64>, Vec<f64>) = ts
+            .iter()
+            .zip(&vs)
+            .zip(&keep)
+            .filter(|(_, &k)| k)
+            .map(|((&t, &v), _)| (t, v))
+            .unzip();
+        ts = t2;
+        vs = v2;
+    }
+    let ones = vec![1.0; ts.len()];
+    let f = least_squares::fit(&[&ones, &vs], &ts, "crossing").ok()?;
+    Some(f.coefficients[0] + f.coefficients[1] * target_kmh)
+}
+
+/// Interval times of every run at the reference speeds `reference_kmh` (Δv = `delta_v_kmh`).
+/// A reference speed is used only if every run covers `v_j ± Δv`; at least three must remain.
+pub fn interval_times(
+    runs: &[CoastdownRun],
+    reference_kmh: &[f64],
+    delta_v_kmh: f64,
+) -> Result<Vec<IntervalTime>> {
+    let err = |reason: String| Error::InvalidParameter {
+        field: "coast-down log".into(),
+        value: f64::NAN,
+        reason,
+    };
+    if runs.is_empty() {
+        return Err(err("no runs".into()));
+    }
+    let mut per_speed: Vec<Vec<IntervalTime>> = vec![Vec::new(); reference_kmh.len()];
+    for run in runs {
+        let top = run
+            .speed_mps
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map_or(0, |(k, _)| k);
+        let t = &run.time_s[top..];
+        let v: Vec<f64> = run.speed_mps[top..].iter().map(|v| v * 3.6).collect();
+        for (j, &vj) in reference_kmh.iter().enumerate() {
+            let hi = crossing_time_s(t, &v, vj + delta_v_kmh);
+            let lo = crossing_time_s(t, &v, vj - delta_v_kmh);
+            if let (Some(hi), Some(lo)) = (hi, lo) {
+                if lo > hi {
+                    per_speed[j].push(IntervalTime {
+                        reference_kmh: vj,
+                        direction_b: run.direction_b,
+                        dt_s: lo - hi,
+                    });
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (j, rows) in per_speed.into_iter().enumerate() {
+        if rows.len() == runs.len() {
+            out.extend(rows);
+        } else if !rows.is_empty() {
+            // Not every run covers this speed: it is left out (the message below says so if too
+            // few remain).
+            let _ = reference_kmh[j];
+        }
+    }
+    let speeds = out.len() / runs.len();
+    if speeds < 3 {
+        let top = runs
+            .iter()
+            .map(|r| r.speed_mps.iter().fold(0.0f64, |m, v| m.max(*v)) * 3.6)
+            .fold(f64::INFINITY, f64::min);
+        return Err(err(format!(
+            "only {speeds} reference speed(s) are covered by every run (the slowest run starts at {top:.1} km/h; each speed v_j needs v_j ± {delta_v_kmh} km/h with ≥ 5 samples within ±{CROSSING_BAND_KMH} km/h of each end)"
+        )));
+    }
+    Ok(out)
+}
+
+/// Ambient conditions of a coast-down and the masses.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TestConditions {
+    /// Ambient temperature [°C].
+    pub temperature_c: f64,
+    /// Atmospheric pressure \[kPa\].
+    pub pressure_kpa: f64,
+    /// Average wind speed along the track [m/s] (stationary anemometry).
+    pub wind_mps: f64,
+    /// Average mass of the vehicle during the test \[kg\].
+    pub average_mass_kg: f64,
+    /// Test mass \[kg\].
+    pub test_mass_kg: f64,
+    /// Rolling-resistance temperature coefficient K0 [1/K].
+    pub k0_per_k: f64,
+}
+
+/// The regulation's default K0 [1/K].
+pub const K0_DEFAULT_PER_K: f64 = 8.6e-3;
+
+/// The corrected coefficients and the factors used.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Corrected {
+    /// f0* \[N\].
+    pub f0_n: f64,
+    /// f1* [N/(km/h)].
+    pub f1_n_per_kmh: f64,
+    /// f2* [N/(km/h)²].
+    pub f2_n_per_kmh2: f64,
+    /// Air-density factor K2 [-].
+    pub k2: f64,
+    /// Rolling-resistance factor `1 + K0·(T − 20)` [-].
+    pub rolling_factor: f64,
+    /// Wind correction w1 \[N\].
+    pub w1_n: f64,
+    /// Mass correction K1 \[N\].
+    pub k1_n: f64,
+}
+
+/// Corrects `(f0, f1, f2)` measured under `c` to reference conditions.
+pub fn correct_to_reference(f0: f64, f1: f64, f2: f64, c: &TestConditions) -> Result<Corrected> {
+    crate::error::check_range("temperature_c", c.temperature_c, -40.0, 60.0)?;
+    crate::error::check_range("pressure_kpa", c.pressure_kpa, 50.0, 120.0)?;
+    crate::error::check_range("wind_mps", c.wind_mps, -30.0, 30.0)?;
+    crate::error::check_range("average_mass_kg", c.average_mass_kg, 1.0, 1e6)?;
+    crate::error::check_range("test_mass_kg", c.test_mass_kg, 1.0, 1e6)?;
+    let k2 = (c.temperature_c + 273.15) / 293.15 * (100.0 / c.pressure_kpa);
+    let rolling_factor = 1.0 + c.k0_per_k * (c.temperature_c - 20.0);
+    let w1_n = 3.6 * 3.6 * f2 * c.wind_mps * c.wind_mps;
+    let k1_n = f0 * (1.0 - c.test_mass_kg / c.average_mass_kg);
+    Ok(Corrected {
+        f0_n: (f0 - w1_n - k1_n) * rolling_factor,
+        f1_n_per_kmh: f1 * rolling_factor,
+        f2_n_per_kmh2: k2 * f2,
+        k2,
+        rolling_factor,
+        w1_n,
+        k1_n,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn corrections_at_reference_conditions_change_nothing() {
+        let c = TestConditions {
+            temperature_c: 20.0,
+            pressure_kpa: 100.0,
+            wind_mps: 0.0,
+            average_mass_kg: 1450.0,
+            test_mass_kg: 1450.0,
+            k0_per_k: K0_DEFAULT_PER_K,
+        };
+        let r = correct_to_reference(120.0, 0.3, 0.035, &c).expect("ok");
+        // 293.15 K against the regulation's 293 K: K2 = 1 exactly with T in K from 20 °C.
+        assert!((r.f0_n - 120.0).abs() < 1e-12 && (r.f2_n_per_kmh2 - 0.035).abs() < 1e-12);
+        // At 10 °C and 95 kPa: K2 = 283.15/293.15·100/95 = 1.01675, rolling ×(1 − 0.086).
+        let c = TestConditions {
+            temperature_c: 10.0,
+            pressure_kpa: 95.0,
+            ..c
+        };
+        let r = correct_to_reference(120.0, 0.3, 0.035, &c).expect("ok");
+        assert!((r.k2 - 283.15 / 293.15 * 100.0 / 95.0).abs() < 1e-12);
+        assert!((r.f0_n - 120.0 * 0.914).abs() < 1e-9);
+        assert!((r.f1_n_per_kmh - 0.3 * 0.914).abs() < 1e-12);
+    }
+
+    #[test]
+    fn crossing_time_ignores_noise_and_a_spike() {
+        // v = 100 − 2 t [km/h] at 10 Hz with ±0.1 km/h alternation and one 5 km/h spike: the line
+        // through the band gives t(95) = 2.5 s.
+        let t: Vec<f64> = (0..100).map(|k| f64::from(k) * 0.1).collect();
+        let mut v: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(k, t)| 100.0 - 2.0 * t + if k % 2 == 0 { 0.1 } else { -0.1 })
+            .collect();
+        v[25] += 0.9; // inside the band, far off the line
+        let c = crossing_time_s(&t, &v, 95.0).expect("crossing");
+        assert!((c - 2.5).abs() < 0.02, "{c}");
+    }
+}

@@ -1,0 +1,174 @@
+//! Ordinary least squares for the identification procedures: `y ≈ X·c` with a handful of
+//! regressors, the coefficients' standard errors from the residual variance, and the residuals
+//! (so that every identified value comes with an uncertainty and a plot a person can check).
+
+use crate::error::{Error, Result};
+
+/// A fitted linear model.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LinearFit {
+    /// Coefficients, in the order of the regressors.
+    pub coefficients: Vec<f64>,
+    /// Their standard errors.
+    pub std_errors: Vec<f64>,
+    /// `y − X·c` per point.
+    pub residuals: Vec<f64>,
+    /// RMS of the residuals.
+    pub rms_residual: f64,
+}
+
+/// Fits `y ≈ Σ_k c_k·x_k` for the regressor columns `columns` (each as long as `y`).
+///
+/// Errors: fewer points than twice the regressors plus one, non-finite values, or regressors
+/// that do not determine the coefficients (a singular normal matrix). `what` names the fit in
+/// the message.
+pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
+    let p = columns.len();
+    let n = y.len();
+    let err = |reason: String| Error::InvalidParameter {
+        field: what.into(),
+        value: n as f64,
+        reason,
+    };
+    if p == 0 || columns.iter().any(|c| c.len() != n) {
+        return Err(err("regressors and data differ in length".into()));
+    }
+    if n < 2 * p + 1 {
+        return Err(err(format!(
+            "{n} usable points; the fit of {p} coefficient(s) needs at least {}",
+            2 * p + 1
+        )));
+    }
+    if y.iter()
+        .chain(columns.iter().flat_map(|c| c.iter()))
+        .any(|v| !v.is_finite())
+    {
+        return Err(err("a value is not finite".into()));
+    }
+    // Scale the columns to unit RMS so that the normal equations are well conditioned.
+    let scale: Vec<f64> = columns
+        .iter()
+        .map(|c| {
+            let rms = (c.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+            if rms > 0.0 {
+                rms
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut a = vec![vec![0.0; p]; p];
+    let mut b = vec![0.0; p];
+    for i in 0..n {
+        for j in 0..p {
+            let xj = columns[j][i] / scale[j];
+            b[j] += xj * y[i];
+            for k in 0..p {
+                a[j][k] += xj * columns[k][i] / scale[k];
+            }
+        }
+    }
+    let inv = invert(&a).ok_or_else(|| {
+        err(
+            "the data do not determine the coefficients (the regressors are not independent)"
+                .into(),
+        )
+    })?;
+    let c_scaled: Vec<f64> = (0..p)
+        .map(|j| (0..p).map(|k| inv[j][k] * b[k]).sum())
+        .collect();
+    let coefficients: Vec<f64> = (0..p).map(|j| c_scaled[j] / scale[j]).collect();
+    let residuals: Vec<f64> = (0..n)
+        .map(|i| y[i] - (0..p).map(|j| coefficients[j] * columns[j][i]).sum::<f64>())
+        .collect();
+    let ss: f64 = residuals.iter().map(|r| r * r).sum();
+    let var = ss / (n - p) as f64;
+    let std_errors = (0..p)
+        .map(|j| (var * inv[j][j]).sqrt() / scale[j])
+        .collect();
+    Ok(LinearFit {
+        coefficients,
+        std_errors,
+        rms_residual: (ss / n as f64).sqrt(),
+        residuals,
+    })
+}
+
+/// Gauss–Jordan inverse with partial pivoting; `None` if singular.
+fn invert(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+    let p = a.len();
+    let mut m: Vec<Vec<f64>> = a
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let mut r = row.clone();
+            r.extend((0..p).map(|j| f64::from(u8::from(i == j))));
+            r
+        })
+        .collect();
+    let norm = a
+        .iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |x, v| x.max(v.abs()));
+    for col in 0..p {
+        let pivot = (col..p).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+        if m[pivot][col].abs() <= 1e-12 * norm.max(1e-300) {
+            return None;
+        }
+        m.swap(col, pivot);
+        let d = m[col][col];
+        for v in m[col].iter_mut() {
+            *v /= d;
+        }
+        for r in 0..p {
+            if r != col {
+                let f = m[r][col];
+                if f != 0.0 {
+                    for k in 0..2 * p {
+                        m[r][k] -= f * m[col][k];
+                    }
+                }
+            }
+        }
+    }
+    Some(m.into_iter().map(|r| r[p..].to_vec()).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_a_line_and_its_standard_error() {
+        // y = 2 + 3x with alternating ±0.1: the slope's standard error from the textbook formula
+        // σ/√Σ(x − x̄)² with σ² = Σr²/(n − 2).
+        let x: Vec<f64> = (0..21).map(f64::from).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| 2.0 + 3.0 * v + if i % 2 == 0 { 0.1 } else { -0.1 })
+            .collect();
+        let ones = vec![1.0; x.len()];
+        let f = fit(&[&ones, &x], &y, "line").expect("fit");
+        assert!((f.coefficients[1] - 3.0).abs() < 1e-3, "{f:?}");
+        assert!((f.coefficients[0] - 2.0).abs() < 0.02, "{f:?}");
+        let ss: f64 = f.residuals.iter().map(|r| r * r).sum();
+        let sxx: f64 = x.iter().map(|v| (v - 10.0).powi(2)).sum();
+        let se = (ss / 19.0 / sxx).sqrt();
+        assert!(
+            (f.std_errors[1] - se).abs() < 1e-12,
+            "{} vs {se}",
+            f.std_errors[1]
+        );
+    }
+
+    #[test]
+    fn too_few_points_and_dependent_regressors_are_errors() {
+        let x = [1.0, 2.0];
+        assert!(fit(&[&x], &[1.0, 2.0], "t").is_err());
+        let x: Vec<f64> = (0..10).map(f64::from).collect();
+        let twice: Vec<f64> = x.iter().map(|v| 2.0 * v).collect();
+        let e = fit(&[&x, &twice], &x, "t").expect_err("singular");
+        assert!(e.to_string().contains("independent"), "{e}");
+    }
+}
