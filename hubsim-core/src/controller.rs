@@ -341,10 +341,11 @@ impl Controller {
                     let slip_speed = s.omega_radps[i] * r[i] - v;
                     let slip = self.transient.slip(s.deflection_m[i]);
                     out.slip[i] = slip;
-                    out.fx_n[i] = self.tires[i]
-                        .fx_n(&TireInput::new(slip, fz[i]).with_mu(input.mu[i]))
-                        + self.transient.damping_force_n(slip_speed, v)
-                            * f64::from(u8::from(fz[i] > 0.0));
+                    let tire =
+                        self.tires[i].fx_n(&TireInput::new(slip, fz[i]).with_mu(input.mu[i]));
+                    out.fx_n[i] =
+                        self.transient
+                            .damped_force_n(tire, slip_speed, v, input.mu[i], fz[i]);
                     let c = &self.corners[i];
                     let damping = if speed[i].is_finite() {
                         c.damping_nms_per_rad * (s.omega_radps[i] - speed[i])

@@ -79,6 +79,25 @@ impl TransientSlipParams {
         let x2 = (v_mps / self.low_speed_fade_mps).powi(2);
         self.low_speed_damping_ns_per_m * slip_speed_mps / (1.0 + x2 * x2)
     }
+    /// The tire force with the low-speed damping added, the sum bounded by the friction the
+    /// surface offers, `max(|F_tire|, μ·Fz)`: the damping steadies a tire at standstill, but a
+    /// wheel spinning on a standing car (slip speed of metres per second) must not get more
+    /// than friction from it.
+    #[inline]
+    pub fn damped_force_n(
+        &self,
+        tire_force_n: f64,
+        slip_speed_mps: f64,
+        v_mps: f64,
+        mu: f64,
+        fz_n: f64,
+    ) -> f64 {
+        if fz_n <= 0.0 {
+            return tire_force_n;
+        }
+        let limit = (mu * fz_n).max(tire_force_n.abs());
+        (tire_force_n + self.damping_force_n(slip_speed_mps, v_mps)).clamp(-limit, limit)
+    }
 
     /// Advances the deflection by one step with the new slip speed and vehicle speed (implicit
     /// in the decay term).

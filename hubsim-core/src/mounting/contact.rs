@@ -1,7 +1,8 @@
 //! A wheel with its tire on a moving surface — the road, or a roller's drum: the part of the
 //! road and roller mountings that is the same.
 //!
-//! Tire force `Fx = f(κ', Fz, μ) + d(v_slip)` from the transient slip ([`crate::wheel`]), the
+//! Tire force `Fx = f(κ', Fz, μ) + d(v_slip)` (the sum within friction) from the transient slip
+//! ([`crate::wheel`]), the
 //! rolling-resistance torque at the wheel, and the wheel `J_w·dω/dt = T_hub − Fx·r + M_rr −
 //! T_brake` with the brake solved for sticking within the step ([`braked_body`]).
 
@@ -36,8 +37,10 @@ pub(crate) fn contact(
     let r = m.radius(i);
     let slip_speed = s.omega_wheel_radps[i] * r - v_surface_mps;
     let slip = m.transient.slip(s.deflection_m[i]);
-    let fx_n = m.tires[i].fx_n(&TireInput::new(slip, fz_n).with_mu(mu))
-        + m.transient.damping_force_n(slip_speed, v_surface_mps) * f64::from(u8::from(fz_n > 0.0));
+    let tire = m.tires[i].fx_n(&TireInput::new(slip, fz_n).with_mu(mu));
+    let fx_n = m
+        .transient
+        .damped_force_n(tire, slip_speed, v_surface_mps, mu, fz_n);
     let rr_torque_nm = m.rolling[i].as_ref().map_or(0.0, |rr| {
         rr.torque_nm(&RollingInput {
             v_mps: s.omega_wheel_radps[i] * r,

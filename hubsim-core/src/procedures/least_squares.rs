@@ -11,6 +11,8 @@ pub struct LinearFit {
     pub coefficients: Vec<f64>,
     /// Their standard errors.
     pub std_errors: Vec<f64>,
+    /// Their covariance matrix.
+    pub covariance: Vec<Vec<f64>>,
     /// `y − X·c` per point.
     pub residuals: Vec<f64>,
     /// RMS of the residuals.
@@ -83,15 +85,61 @@ pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
         .collect();
     let ss: f64 = residuals.iter().map(|r| r * r).sum();
     let var = ss / (n - p) as f64;
-    let std_errors = (0..p)
-        .map(|j| (var * inv[j][j]).sqrt() / scale[j])
+    let covariance: Vec<Vec<f64>> = (0..p)
+        .map(|j| {
+            (0..p)
+                .map(|k| var * inv[j][k] / (scale[j] * scale[k]))
+                .collect()
+        })
         .collect();
+    let std_errors = (0..p).map(|j| covariance[j][j].sqrt()).collect();
     Ok(LinearFit {
         coefficients,
         std_errors,
+        covariance,
         rms_residual: (ss / n as f64).sqrt(),
         residuals,
     })
+}
+
+/// [`fit`], then refitted without the points whose residual exceeds 3 robust standard
+/// deviations (1.4826 × the median absolute residual), up to three times: spikes in measured
+/// signals do not pull the fit. Returns the fit and which points it kept.
+pub fn fit_robust(columns: &[&[f64]], y: &[f64], what: &str) -> Result<(LinearFit, Vec<bool>)> {
+    let n = y.len();
+    let mut keep = vec![true; n];
+    let mut current = fit(columns, y, what)?;
+    for _ in 0..3 {
+        let mut abs: Vec<f64> = current.residuals.iter().map(|r| r.abs()).collect();
+        abs.sort_by(f64::total_cmp);
+        let sigma = 1.4826 * abs[abs.len() / 2];
+        if sigma == 0.0 {
+            break;
+        }
+        // Residuals of the points kept so far, mapped back to all points.
+        let mut changed = false;
+        let mut k = 0;
+        for flag in keep.iter_mut() {
+            if *flag {
+                if current.residuals[k].abs() > 3.0 * sigma {
+                    *flag = false;
+                    changed = true;
+                }
+                k += 1;
+            }
+        }
+        if !changed {
+            break;
+        }
+        let cols: Vec<Vec<f64>> = columns
+            .iter()
+            .map(|c| (0..n).filter(|&i| keep[i]).map(|i| c[i]).collect())
+            .collect();
+        let refs: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
+        let ys: Vec<f64> = (0..n).filter(|&i| keep[i]).map(|i| y[i]).collect();
+        current = fit(&refs, &ys, what)?;
+    }
+    Ok((current, keep))
 }
 
 /// Gauss–Jordan inverse with partial pivoting; `None` if singular.

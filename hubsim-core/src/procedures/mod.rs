@@ -4,4 +4,6 @@ pub mod align;
 pub mod coastdown;
 pub mod coastdown_fit;
 pub mod coastdown_log;
+pub mod identify;
 pub mod least_squares;
+pub mod loadset;

@@ -1,0 +1,559 @@
+//! Identifying wheel and tire parameters from measured signals (DOMAIN.md §5, D14–D17). Every
+//! estimate comes with its standard error and the data and fit behind it; the radius and GPS
+//! regressions reject spikes ([`least_squares::fit_robust`]).
+//!
+//! * Dynamic radius (D14): `v = r_d·ω` at negligible slip — a least-squares line through the
+//!   origin over the samples a mask selects (constant speed, coasting; [`slip_free_mask`]
+//!   selects them automatically); or from distance and revolutions, `2π·r_d·N_rev = d`.
+//! * Wheel inertia (D15): `M_H = I·ω̇ + c0 + c1·ω` (bearing and brake drag) by least squares,
+//!   `ω̇` by central differences of the speed smoothed over a window; `m_r = I/r_d²`.
+//! * Slip slope on a stand at constant speed (D16, first method): `κ = κ0 + (1/Cx)·Fx/Fz`
+//!   (κ0 absorbs a radius error), `Cx = 1/slope`.
+//! * Slip slope and radius from ground speed (D16, GPS): `a_k + F_road(v_k)/m = (C/m)·2π·r_d·n_k/v_k
+//!   − C/m` with `a_k` the central difference of the ground speed, C the driven axle's slip
+//!   stiffness \[N\]: slope `s = 2π·r_d·C/m`, intercept `c = −C/m`, so `C = −c·m` and
+//!   `r_d = −s/(2π·c)` (with the road load known from a coast-down the intercept is not biased by
+//!   it).
+//! * Tire temperature and radius (D17): `τ·dϑ/dt = β·v − ϑ` (ϑ the rise over ambient) and
+//!   `r = r0 + k·ϑ`; with the temperature measured, `τ` and `β` from the temperature and then
+//!   `r0`, `k` from the radius; without, `r = r0 + γ·g_τ(v)` with `g_τ` the first-order filter
+//!   of the speed and `γ = k·β` (only the product is identifiable). `τ` by a grid search (the
+//!   rest is linear).
+
+use crate::error::{Error, Result};
+use crate::procedures::least_squares::{self, LinearFit};
+
+fn err(what: &str, reason: String) -> Error {
+    Error::InvalidParameter {
+        field: what.into(),
+        value: f64::NAN,
+        reason,
+    }
+}
+
+/// An estimate with its standard error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    /// The value.
+    pub value: f64,
+    /// Its standard error.
+    pub std_error: f64,
+    /// Points used.
+    pub points: usize,
+}
+
+/// The standard error of an estimate from `blocks` contiguous blocks of the data: the spread of
+/// the estimate over the blocks over √blocks. Least-squares standard errors assume independent
+/// residuals; in a time series they are not (a residual lasts as long as the manoeuvre that
+/// caused it), and the block spread is the honest figure. `estimate(a, b)` evaluates the
+/// points `a..b`; blocks where it fails are skipped; `None` with fewer than three blocks.
+pub fn block_std_error(
+    n: usize,
+    blocks: usize,
+    estimate: impl Fn(usize, usize) -> Option<f64>,
+) -> Option<f64> {
+    let values: Vec<f64> = (0..blocks)
+        .filter_map(|b| estimate(b * n / blocks, (b + 1) * n / blocks))
+        .filter(|v| v.is_finite())
+        .collect();
+    if values.len() < 3 {
+        return None;
+    }
+    let k = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / k;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (k - 1.0);
+    Some((var / k).sqrt())
+}
+
+/// Central-difference derivative of `x(t)` after a centred moving average over `window`
+/// samples (odd, ≥ 1); the first and last `window/2 + 1` samples are NaN.
+pub fn smoothed_derivative(t: &[f64], x: &[f64], window: usize) -> Vec<f64> {
+    let n = x.len();
+    let h = window / 2;
+    let mut s = vec![f64::NAN; n];
+    for k in h..n.saturating_sub(h) {
+        s[k] = x[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
+    }
+    let mut d = vec![f64::NAN; n];
+    for k in (h + 1)..n.saturating_sub(h + 1) {
+        d[k] = (s[k + 1] - s[k - 1]) / (t[k + 1] - t[k - 1]);
+    }
+    d
+}
+
+/// Samples where slip is negligible: faster than `v_min_mps`, |acceleration| below
+/// `a_max_mps2` (smoothed over `window` samples) and, if a hub torque is given, |torque| below
+/// `torque_max_nm`.
+pub fn slip_free_mask(
+    t: &[f64],
+    v_mps: &[f64],
+    torque_nm: Option<&[f64]>,
+    v_min_mps: f64,
+    a_max_mps2: f64,
+    torque_max_nm: f64,
+    window: usize,
+) -> Vec<bool> {
+    let a = smoothed_derivative(t, v_mps, window);
+    (0..v_mps.len())
+        .map(|k| {
+            v_mps[k] > v_min_mps
+                && a[k].abs() < a_max_mps2
+                && torque_nm.map_or(true, |tq| tq[k].abs() < torque_max_nm)
+        })
+        .collect()
+}
+
+/// D14: `r_d` from `v = r_d·ω` over the selected samples (a line through the origin).
+pub fn radius_from_speeds(
+    v_mps: &[f64],
+    omega_radps: &[f64],
+    select: &[bool],
+) -> Result<(Estimate, LinearFit)> {
+    let (w, v): (Vec<f64>, Vec<f64>) = (0..v_mps.len())
+        .filter(|&k| select[k] && omega_radps[k].is_finite() && v_mps[k].is_finite())
+        .map(|k| (omega_radps[k], v_mps[k]))
+        .unzip();
+    if w.len() < 20 {
+        return Err(err(
+            "radius",
+            format!(
+                "{} slip-free samples (steady or coasting, above the minimum speed); at least 20 are needed",
+                w.len()
+            ),
+        ));
+    }
+    let (fit, keep) = least_squares::fit_robust(&[&w], &v, "radius")?;
+    let block = block_std_error(w.len(), 10, |a, b| {
+        least_squares::fit_robust(&[&w[a..b]], &v[a..b], "radius")
+            .ok()
+            .map(|(f, _)| f.coefficients[0])
+    });
+    Ok((
+        Estimate {
+            value: fit.coefficients[0],
+            std_error: fit.std_errors[0].max(block.unwrap_or(0.0)),
+            points: keep.iter().filter(|&&k| k).count(),
+        },
+        fit,
+    ))
+}
+
+/// D14: `r_d = d/(2π·N_rev)` with the distance and the revolutions integrated over the whole
+/// record (trapezoidal); the standard error from ten blocks of the record.
+pub fn radius_from_distance(t: &[f64], v_mps: &[f64], omega_radps: &[f64]) -> Result<Estimate> {
+    let n = t.len();
+    if n < 100 {
+        return Err(err(
+            "radius",
+            format!("{n} samples; distance and revolutions need at least 100"),
+        ));
+    }
+    let block = |a: usize, b: usize| -> (f64, f64) {
+        let (mut d, mut rev) = (0.0, 0.0);
+        for k in a + 1..b {
+            let dt = t[k] - t[k - 1];
+            d += 0.5 * (v_mps[k] + v_mps[k - 1]) * dt;
+            rev += 0.5 * (omega_radps[k] + omega_radps[k - 1]) * dt / (2.0 * std::f64::consts::PI);
+        }
+        (d, rev)
+    };
+    let (d, rev) = block(0, n);
+    if !(rev > 1.0 && d > 0.0) {
+        return Err(err(
+            "radius",
+            "the record has no distance (the wheel did not turn a full revolution)".into(),
+        ));
+    }
+    let r = d / (2.0 * std::f64::consts::PI * rev);
+    let blocks: Vec<f64> = (0..10)
+        .filter_map(|b| {
+            let (d, rev) = block(b * n / 10, (b + 1) * n / 10);
+            (rev > 1.0).then(|| d / (2.0 * std::f64::consts::PI * rev))
+        })
+        .collect();
+    let m = blocks.iter().sum::<f64>() / blocks.len().max(1) as f64;
+    let sd = (blocks.iter().map(|x| (x - m).powi(2)).sum::<f64>()
+        / (blocks.len().max(2) - 1) as f64)
+        .sqrt();
+    Ok(Estimate {
+        value: r,
+        std_error: sd / (blocks.len().max(1) as f64).sqrt(),
+        points: n,
+    })
+}
+
+/// D15: the wheel's inertia from hub torque and angular acceleration, with drag `c0 + c1·ω`.
+/// Returns the inertia, the fit (coefficients `[I, c0, c1]`) and the accelerations used.
+pub fn wheel_inertia(
+    t: &[f64],
+    omega_radps: &[f64],
+    torque_nm: &[f64],
+    window: usize,
+) -> Result<(Estimate, LinearFit, Vec<f64>)> {
+    let alpha = smoothed_derivative(t, omega_radps, window);
+    // The torque smoothed over the same window, so that both sides see the same filter.
+    let h = window / 2;
+    let n = torque_nm.len();
+    let mut tq = vec![f64::NAN; n];
+    for k in h..n.saturating_sub(h) {
+        tq[k] = torque_nm[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
+    }
+    let keep: Vec<usize> = (0..n)
+        .filter(|&k| alpha[k].is_finite() && tq[k].is_finite() && omega_radps[k].is_finite())
+        .collect();
+    let a: Vec<f64> = keep.iter().map(|&k| alpha[k]).collect();
+    let ones = vec![1.0; keep.len()];
+    let w: Vec<f64> = keep.iter().map(|&k| omega_radps[k]).collect();
+    let y: Vec<f64> = keep.iter().map(|&k| tq[k]).collect();
+    let spread = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if spread < 1e-3 {
+        return Err(err(
+            "inertia",
+            "the wheel speed does not change: the inertia needs accelerations (torque steps or a sweep)".into(),
+        ));
+    }
+    let fit = least_squares::fit(&[&a, &ones, &w], &y, "inertia")?;
+    let block = block_std_error(a.len(), 10, |p, q| {
+        least_squares::fit(&[&a[p..q], &ones[p..q], &w[p..q]], &y[p..q], "inertia")
+            .ok()
+            .map(|f| f.coefficients[0])
+    });
+    Ok((
+        Estimate {
+            value: fit.coefficients[0],
+            std_error: fit.std_errors[0].max(block.unwrap_or(0.0)),
+            points: keep.len(),
+        },
+        fit,
+        a,
+    ))
+}
+
+/// D16 (stand): the slip slope from slip and normalised force at constant speed.
+/// Returns Cx, the fit (coefficients `[κ0, 1/Cx]`), and the slips and normalised forces.
+pub fn slip_slope_constant_speed(
+    v_mps: &[f64],
+    omega_radps: &[f64],
+    radius_m: f64,
+    fx_n: &[f64],
+    fz_n: &[f64],
+) -> Result<(Estimate, LinearFit, Vec<f64>, Vec<f64>)> {
+    let keep: Vec<usize> = (0..v_mps.len())
+        .filter(|&k| {
+            v_mps[k] > 3.0
+                && fz_n[k] > 100.0
+                && [v_mps[k], omega_radps[k], fx_n[k], fz_n[k]]
+                    .iter()
+                    .all(|x| x.is_finite())
+        })
+        .collect();
+    let kappa: Vec<f64> = keep
+        .iter()
+        .map(|&k| (omega_radps[k] * radius_m - v_mps[k]) / v_mps[k])
+        .collect();
+    let f: Vec<f64> = keep.iter().map(|&k| fx_n[k] / fz_n[k]).collect();
+    let ones = vec![1.0; keep.len()];
+    let fit = least_squares::fit(&[&ones, &f], &kappa, "slip slope")?;
+    let b = fit.coefficients[1];
+    if !(b > 0.0) {
+        return Err(err(
+            "slip slope",
+            "slip does not grow with the force: the data hold no traction and braking at constant speed".into(),
+        ));
+    }
+    Ok((
+        Estimate {
+            value: 1.0 / b,
+            std_error: fit.std_errors[1] / (b * b),
+            points: keep.len(),
+        },
+        fit,
+        f,
+        kappa,
+    ))
+}
+
+/// D16 (GPS) result.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GpsRegression {
+    /// Slip stiffness of the driven axle C \[N\].
+    pub stiffness_n: Estimate,
+    /// Dynamic radius \[m\].
+    pub radius_m: Estimate,
+    /// The regression (coefficients `[c, s]`).
+    pub fit: LinearFit,
+    /// Regressor `n/v` [1/m] per used sample.
+    pub x: Vec<f64>,
+    /// `(a + F_road/m)/load ratio` [m/s²] per used sample.
+    pub y: Vec<f64>,
+}
+
+/// D16 (GPS): slip stiffness and radius of the driven wheels from ground speed `v_mps`, the
+/// driven wheels' mean speed `n_rps` [rev/s] and the equivalent mass; `road_force_n(v)` is the
+/// road load (zero if unknown: it then biases the intercept); `load_ratio(a)` is the driven
+/// axle's normal load over its static load at acceleration `a` (weight transfer,
+/// `1 ∓ m·a·h/(L·Fz_static)`; 1 if unknown), so that the stiffness found is the one at static
+/// load. Uses samples faster than `v_min_mps` in traction (`a + F_road/m > a_min`).
+#[allow(clippy::too_many_arguments)]
+pub fn gps_regression(
+    t: &[f64],
+    v_mps: &[f64],
+    n_rps: &[f64],
+    m_eff_kg: f64,
+    road_force_n: impl Fn(f64) -> f64,
+    load_ratio: impl Fn(f64) -> f64,
+    v_min_mps: f64,
+    a_min_mps2: f64,
+    window: usize,
+) -> Result<GpsRegression> {
+    let a = smoothed_derivative(t, v_mps, window);
+    let h = window / 2;
+    let n = v_mps.len();
+    let mut ns = vec![f64::NAN; n];
+    let mut vs = vec![f64::NAN; n];
+    for k in h..n.saturating_sub(h) {
+        ns[k] = n_rps[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
+        vs[k] = v_mps[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
+    }
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for k in 0..n {
+        if !(a[k].is_finite() && ns[k].is_finite() && vs[k] > v_min_mps) {
+            continue;
+        }
+        let yk = a[k] + road_force_n(vs[k]) / m_eff_kg;
+        let ratio = load_ratio(a[k]);
+        if yk > a_min_mps2 && ratio > 0.2 {
+            x.push(ns[k] / vs[k]);
+            y.push(yk / ratio);
+        }
+    }
+    let ones = vec![1.0; x.len()];
+    let (fit, keep) = least_squares::fit_robust(&[&ones, &x], &y, "gps regression")?;
+    let (x, y): (Vec<f64>, Vec<f64>) = x
+        .iter()
+        .zip(&y)
+        .zip(&keep)
+        .filter(|(_, &k)| k)
+        .map(|((&x, &y), _)| (x, y))
+        .unzip();
+    let (c, s) = (fit.coefficients[0], fit.coefficients[1]);
+    if !(c < 0.0 && s > 0.0) {
+        return Err(err(
+            "gps regression",
+            format!("the regression gives intercept {c:.4} and slope {s:.4}: no traction signal (it needs accelerations with slip)"),
+        ));
+    }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let r = -s / (two_pi * c);
+    let block_fit = |p: usize, q: usize| {
+        let ones = vec![1.0; q - p];
+        least_squares::fit_robust(&[&ones, &x[p..q]], &y[p..q], "gps regression")
+            .ok()
+            .map(|(f, _)| f.coefficients)
+    };
+    let block_c = block_std_error(x.len(), 10, |p, q| {
+        block_fit(p, q).map(|c| -c[0] * m_eff_kg)
+    });
+    let block_r = block_std_error(x.len(), 10, |p, q| {
+        block_fit(p, q).map(|c| -c[1] / (two_pi * c[0]))
+    });
+    // Delta method with the covariance of (c, s).
+    let (vc, vs_, cov) = (
+        fit.covariance[0][0],
+        fit.covariance[1][1],
+        fit.covariance[0][1],
+    );
+    let dr_dc = s / (two_pi * c * c);
+    let dr_ds = -1.0 / (two_pi * c);
+    let var_r = dr_dc * dr_dc * vc + dr_ds * dr_ds * vs_ + 2.0 * dr_dc * dr_ds * cov;
+    Ok(GpsRegression {
+        stiffness_n: Estimate {
+            value: -c * m_eff_kg,
+            std_error: (fit.std_errors[0] * m_eff_kg).max(block_c.unwrap_or(0.0)),
+            points: x.len(),
+        },
+        radius_m: Estimate {
+            value: r,
+            std_error: var_r.max(0.0).sqrt().max(block_r.unwrap_or(0.0)),
+            points: x.len(),
+        },
+        fit,
+        x,
+        y,
+    })
+}
+
+/// D17 result.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TireTemperatureFit {
+    /// Thermal time constant τ \[s\].
+    pub time_constant_s: f64,
+    /// Radius at ambient temperature r0 \[m\].
+    pub radius_cold_m: Estimate,
+    /// With a temperature: `k` [m/K]; without: `γ = k·β` [m per m/s].
+    pub radius_gain: Estimate,
+    /// With a temperature: `β` [K per m/s] (the steady rise per speed).
+    pub temperature_gain_k_per_mps: Option<Estimate>,
+    /// RMS radius residual \[m\].
+    pub rms_residual_m: f64,
+}
+
+/// First-order filter `τ·dg/dt = v − g` from `g = 0` (implicit Euler on the sample times).
+fn first_order(t: &[f64], v: &[f64], tau: f64) -> Vec<f64> {
+    let mut g = vec![0.0; v.len()];
+    for k in 1..v.len() {
+        let dt = t[k] - t[k - 1];
+        g[k] = (g[k - 1] + dt / tau * v[k]) / (1.0 + dt / tau);
+    }
+    g
+}
+
+/// D17: fits the tire temperature model to radius estimates `r_m` (NaN where none, e.g. under
+/// high force) along a record with speed `v_mps`, and optionally the measured temperature rise
+/// over ambient `rise_k`.
+pub fn tire_temperature(
+    t: &[f64],
+    v_mps: &[f64],
+    r_m: &[f64],
+    rise_k: Option<&[f64]>,
+) -> Result<TireTemperatureFit> {
+    let taus: Vec<f64> = (0..=60)
+        .map(|k| 10.0 * 10f64.powf(f64::from(k) / 20.0))
+        .collect();
+    let idx: Vec<usize> = (0..t.len()).filter(|&k| r_m[k].is_finite()).collect();
+    if idx.len() < 20 {
+        return Err(err(
+            "tire temperature",
+            format!("{} radius estimates; at least 20 are needed", idx.len()),
+        ));
+    }
+    let r: Vec<f64> = idx.iter().map(|&k| r_m[k]).collect();
+    let ones = vec![1.0; idx.len()];
+    let mut best: Option<(f64, f64)> = None; // (ss, tau)
+    for &tau in &taus {
+        let g = first_order(t, v_mps, tau);
+        let ss = match rise_k {
+            Some(rise) => {
+                let (gs, ys): (Vec<f64>, Vec<f64>) = (0..t.len())
+                    .filter(|&k| rise[k].is_finite())
+                    .map(|k| (g[k], rise[k]))
+                    .unzip();
+                match least_squares::fit(&[&gs], &ys, "tire temperature") {
+                    Ok(f) => f.residuals.iter().map(|x| x * x).sum::<f64>(),
+                    Err(_) => continue,
+                }
+            }
+            None => {
+                let gs: Vec<f64> = idx.iter().map(|&k| g[k]).collect();
+                match least_squares::fit(&[&ones, &gs], &r, "tire temperature") {
+                    Ok(f) => f.residuals.iter().map(|x| x * x).sum::<f64>(),
+                    Err(_) => continue,
+                }
+            }
+        };
+        if best.map_or(true, |(b, _)| ss < b) {
+            best = Some((ss, tau));
+        }
+    }
+    let (_, tau) = best.ok_or_else(|| {
+        err(
+            "tire temperature",
+            "no time constant fits (the speed never changes?)".into(),
+        )
+    })?;
+    let g = first_order(t, v_mps, tau);
+    match rise_k {
+        Some(rise) => {
+            let (gs, ys): (Vec<f64>, Vec<f64>) = (0..t.len())
+                .filter(|&k| rise[k].is_finite())
+                .map(|k| (g[k], rise[k]))
+                .unzip();
+            let ft = least_squares::fit(&[&gs], &ys, "tire temperature")?;
+            let rr: Vec<f64> = idx.iter().map(|&k| rise[k]).collect();
+            let fr = least_squares::fit(&[&ones, &rr], &r, "tire radius")?;
+            Ok(TireTemperatureFit {
+                time_constant_s: tau,
+                radius_cold_m: Estimate {
+                    value: fr.coefficients[0],
+                    std_error: fr.std_errors[0],
+                    points: idx.len(),
+                },
+                radius_gain: Estimate {
+                    value: fr.coefficients[1],
+                    std_error: fr.std_errors[1],
+                    points: idx.len(),
+                },
+                temperature_gain_k_per_mps: Some(Estimate {
+                    value: ft.coefficients[0],
+                    std_error: ft.std_errors[0],
+                    points: ys.len(),
+                }),
+                rms_residual_m: fr.rms_residual,
+            })
+        }
+        None => {
+            let gs: Vec<f64> = idx.iter().map(|&k| g[k]).collect();
+            let fr = least_squares::fit(&[&ones, &gs], &r, "tire radius")?;
+            Ok(TireTemperatureFit {
+                time_constant_s: tau,
+                radius_cold_m: Estimate {
+                    value: fr.coefficients[0],
+                    std_error: fr.std_errors[0],
+                    points: idx.len(),
+                },
+                radius_gain: Estimate {
+                    value: fr.coefficients[1],
+                    std_error: fr.std_errors[1],
+                    points: idx.len(),
+                },
+                temperature_gain_k_per_mps: None,
+                rms_residual_m: fr.rms_residual,
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derivative_of_a_parabola() {
+        let t: Vec<f64> = (0..50).map(|k| f64::from(k) * 0.1).collect();
+        let x: Vec<f64> = t.iter().map(|t| 3.0 * t * t).collect();
+        let d = smoothed_derivative(&t, &x, 5);
+        // A centred average of a parabola adds a constant; its derivative is exact: 6t.
+        assert!((d[20] - 6.0 * t[20]).abs() < 1e-9, "{}", d[20]);
+        assert!(d[0].is_nan() && d[49].is_nan());
+    }
+
+    #[test]
+    fn tire_temperature_recovers_its_time_constant() {
+        // ϑ: τ = 300 s, β = 0.8 K per m/s; r = 0.3062 m + 2e-5 m/K·ϑ; speed steps 0 → 25 → 10.
+        let t: Vec<f64> = (0..3600).map(f64::from).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 100.0 {
+                    0.0
+                } else if t < 2000.0 {
+                    25.0
+                } else {
+                    10.0
+                }
+            })
+            .collect();
+        let g = first_order(&t, &v, 300.0);
+        let rise: Vec<f64> = g.iter().map(|g| 0.8 * g).collect();
+        let r: Vec<f64> = rise.iter().map(|th| 0.3062 + 2e-5 * th).collect();
+        let fit = tire_temperature(&t, &v, &r, Some(&rise)).expect("fit");
+        assert!(
+            (fit.time_constant_s - 300.0).abs() / 300.0 < 0.13,
+            "{fit:?}"
+        );
+        assert!((fit.radius_gain.value - 2e-5).abs() < 1e-9, "{fit:?}");
+        let fit = tire_temperature(&t, &v, &r, None).expect("fit");
+        assert!((fit.radius_cold_m.value - 0.3062).abs() < 2e-6, "{fit:?}");
+        assert!((fit.radius_gain.value - 1.6e-5).abs() < 2e-6, "{fit:?}");
+    }
+}
