@@ -255,7 +255,7 @@ pub fn slip_slope_constant_speed(
     let ones = vec![1.0; keep.len()];
     let fit = least_squares::fit(&[&ones, &f], &kappa, "slip slope")?;
     let b = fit.coefficients[1];
-    if !(b > 0.0) {
+    if b.is_nan() || b <= 0.0 {
         return Err(err(
             "slip slope",
             "slip does not grow with the force: the data hold no traction and braking at constant speed".into(),
