@@ -4,6 +4,8 @@
 //! within 5 % and radius within 0.2 % by the GPS regression — and the standard errors cover the
 //! truth.
 
+#![allow(clippy::needless_range_loop)]
+
 use hubsim_core::cycle::builtin;
 use hubsim_core::driver::DriverParams;
 use hubsim_core::mounting::vehicle::{MountedVehicle, VehicleCommand};
