@@ -4,3 +4,4 @@
 pub mod driveline_mode;
 pub mod eigen;
 pub mod oscillation;
+pub mod sensitivity;
