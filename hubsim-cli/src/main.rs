@@ -7,6 +7,7 @@
 #![allow(rustdoc::broken_intra_doc_links)] // doc comments double as --help text: "[N]" is a unit
 
 mod commands;
+mod measured;
 mod plot;
 mod scenario_file;
 mod surfaces;
@@ -42,9 +43,18 @@ enum Command {
     Coastdown(commands::coastdown::CoastdownCommand),
     /// The same scenario on several mountings (road, roller, hub), side by side.
     Compare(commands::compare::CompareArgs),
-    /// Analyses over a scenario's cycle (slip loss against slip slope).
+    /// Analyses over a scenario's cycle (slip loss against slip slope, parameter sensitivity).
     #[command(subcommand)]
     Analyze(commands::analyze::AnalyzeCommand),
+    /// Identify radius, inertia, slip slope and tire temperature from measured logs.
+    #[command(subcommand)]
+    Identify(commands::identify::IdentifyCommand),
+    /// Estimate the delay between two signals of a log (e.g. a CAN wheel speed against the
+    /// dyno's) by cross-correlation.
+    Align(commands::align::AlignArgs),
+    /// Dyno load setting: iterate a stand's set coefficients until its coast-down matches the
+    /// target road load (D13).
+    Loadset(commands::loadset::LoadsetArgs),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +71,9 @@ fn main() -> ExitCode {
         Command::Coastdown(cmd) => commands::coastdown::run(cmd),
         Command::Compare(args) => commands::compare::run(args),
         Command::Analyze(cmd) => commands::analyze::run(cmd),
+        Command::Identify(cmd) => commands::identify::run(cmd),
+        Command::Align(args) => commands::align::run(args),
+        Command::Loadset(args) => commands::loadset::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

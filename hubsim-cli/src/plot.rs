@@ -53,6 +53,11 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 /// Writes the plot as an SVG file (1000 × 650 px).
 pub fn write_svg(plot: &LinePlot, path: &Path) -> Result<()> {
+    write_svg_with_points(plot, &[], path)
+}
+
+/// Writes the plot with `points` drawn as dots (measured data) under the lines (fits).
+pub fn write_svg_with_points(plot: &LinePlot, points: &[Series], path: &Path) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
@@ -62,11 +67,13 @@ pub fn write_svg(plot: &LinePlot, path: &Path) -> Result<()> {
         let (x0, x1) = padded_range(
             plot.series
                 .iter()
+                .chain(points)
                 .flat_map(|s| s.points.iter().map(|p| p.0)),
         );
         let (y0, y1) = padded_range(
             plot.series
                 .iter()
+                .chain(points)
                 .flat_map(|s| s.points.iter().map(|p| p.1)),
         );
         let mut chart = ChartBuilder::on(&root)
@@ -82,6 +89,17 @@ pub fn write_svg(plot: &LinePlot, path: &Path) -> Result<()> {
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .draw()?;
+        for (i, s) in points.iter().enumerate() {
+            let color = COLORS[(i + plot.series.len()) % COLORS.len()].mix(0.5);
+            chart
+                .draw_series(
+                    s.points
+                        .iter()
+                        .map(|&(x, y)| Circle::new((x, y), 2, color.filled())),
+                )?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 12, y), 3, color.filled()));
+        }
         for (i, s) in plot.series.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
             chart

@@ -27,6 +27,22 @@ use crate::scenario_file::load_scenario;
 pub enum AnalyzeCommand {
     /// Slip loss over the scenario's cycle for several slip slopes, against a rigid tire.
     SlipLoss(SlipLossArgs),
+    /// How +1 % radius, +10 % slip and +10 % rotational mass change coast-down forces, engine
+    /// operating points and axle revolutions over the scenario's cycle.
+    Sensitivity(SensitivityArgs),
+}
+
+/// Arguments of `analyze sensitivity`.
+#[derive(Args)]
+pub struct SensitivityArgs {
+    /// Scenario file (default: the built-in WLTC class 3b with the reference vehicle).
+    scenario: Option<PathBuf>,
+    /// Override a scenario value (repeatable), as for `run`.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    sets: Vec<String>,
+    /// Print the table as JSON on stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `analyze slip-loss`.
@@ -52,7 +68,65 @@ pub struct SlipLossArgs {
 pub fn run(cmd: AnalyzeCommand) -> Result<()> {
     match cmd {
         AnalyzeCommand::SlipLoss(a) => slip_loss(a),
+        AnalyzeCommand::Sensitivity(a) => sensitivity(a),
     }
+}
+
+fn sensitivity(a: SensitivityArgs) -> Result<()> {
+    let scenario = load_scenario(a.scenario.as_deref(), &a.sets)?;
+    let s = setup(
+        &scenario,
+        a.scenario.as_deref(),
+        &Overrides {
+            stand: Some(hubsim_core::scenario::Stand::Road),
+            ..Overrides::default()
+        },
+    )?;
+    let rows = hubsim_core::analysis::sensitivity::sensitivity(
+        &s.vehicle,
+        *s.driver.params(),
+        &s.cycle,
+        &s.surfaces,
+        &s.settings,
+    )
+    .map_err(|e| anyhow::anyhow!("{}: {e}", scenario.source))?;
+    let report = json!({ "scenario": scenario.source, "cycle": s.cycle.name, "rows": rows });
+    if a.json {
+        return print_json(&report);
+    }
+    println!(
+        "sensitivity over the {} ({}), changes against the base run:",
+        s.cycle.name, scenario.source
+    );
+    println!(
+        "  {:<16} {:>7} {:>14} {:>14} {:>12} {:>12} {:>12}",
+        "parameter",
+        "change",
+        "F_j 20 km/h %",
+        "F_j 130 km/h %",
+        "engine rpm %",
+        "torque %",
+        "axle rev %"
+    );
+    for r in &rows {
+        let at = |v: f64| {
+            r.coastdown_force_pct
+                .iter()
+                .find(|x| x.0 == v)
+                .map_or(f64::NAN, |x| x.1)
+        };
+        println!(
+            "  {:<16} {:>7} {:>+14.3} {:>+14.3} {:>+12.3} {:>+12.3} {:>+12.3}",
+            r.parameter,
+            r.change,
+            at(20.0),
+            at(130.0),
+            r.mean_engine_speed_pct,
+            r.mean_engine_torque_pct,
+            r.axle_revolutions_pct
+        );
+    }
+    Ok(())
 }
 
 fn slip_loss(a: SlipLossArgs) -> Result<()> {

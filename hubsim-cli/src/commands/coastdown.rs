@@ -1,5 +1,5 @@
 //! `hubsim coastdown simulate`: a road coast-down in neutral with the WLTP interval times and
-//! forces (D12).
+//! forces (D12); `hubsim coastdown fit`: the road load from interval times or raw speed logs.
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
@@ -21,16 +21,18 @@ pub enum CoastdownCommand {
     Simulate(SimulateArgs),
     /// Fit f0, f1, f2 from a table of WLTP interval times (CSV columns
     /// reference_speed_kmh,direction,dt_s; direction a or b; one row per run and reference
-    /// speed): harmonic means of paired runs, forces F_j (D12), least squares, and the precision
-    /// criterion per reference speed. (Raw speed logs and the correction to reference
-    /// conditions follow.)
+    /// speed) or from a raw speed log of the runs: harmonic means of paired runs, forces F_j
+    /// (D12), least squares, the precision criterion per reference speed, and with
+    /// --temperature-c the correction to reference conditions.
     Fit(FitArgs),
 }
 
 /// Arguments of `coastdown fit`.
 #[derive(Args)]
 pub struct FitArgs {
-    /// The interval-time table (CSV).
+    /// An interval-time table (CSV `reference_speed_kmh,direction,dt_s`, one row per run and
+    /// reference speed) or a raw speed log of the runs (then give --time, --speed, --run,
+    /// --direction or --columns).
     file: PathBuf,
     /// Test mass TM [kg].
     #[arg(long, value_parser = finite_f64, allow_negative_numbers = true)]
@@ -39,26 +41,51 @@ pub struct FitArgs {
     /// 3 % of (mass in running order + 25 kg)).
     #[arg(long, value_parser = finite_f64, allow_negative_numbers = true)]
     rotational_mass_kg: Option<f64>,
+    /// Raw log: a TOML column mapping (time, speed, run, direction).
+    #[arg(long)]
+    columns: Option<PathBuf>,
+    /// Raw log: time column `NAME[:UNIT]`.
+    #[arg(long)]
+    time: Option<String>,
+    /// Raw log: speed column `NAME[:UNIT]` (m/s, km/h, mph).
+    #[arg(long)]
+    speed: Option<String>,
+    /// Raw log: the column naming each run.
+    #[arg(long)]
+    run: Option<String>,
+    /// Raw log: the column with each run's direction (`a` or `b`).
+    #[arg(long)]
+    direction: Option<String>,
+    /// Highest reference speed [km/h] (20 … this in steps of 10).
+    #[arg(long, default_value_t = 130.0, value_parser = finite_f64)]
+    top_kmh: f64,
+    /// Correction to reference conditions: ambient temperature [°C].
+    #[arg(long, value_parser = finite_f64, allow_negative_numbers = true)]
+    temperature_c: Option<f64>,
+    /// Correction: atmospheric pressure [kPa] (default 100).
+    #[arg(long, value_parser = finite_f64)]
+    pressure_kpa: Option<f64>,
+    /// Correction: average wind speed along the track (stationary anemometry) [m/s].
+    #[arg(long, value_parser = finite_f64, allow_negative_numbers = true)]
+    wind_mps: Option<f64>,
+    /// Correction: the vehicle's average mass during the test [kg] (default the test mass).
+    #[arg(long, value_parser = finite_f64)]
+    average_mass_kg: Option<f64>,
+    /// Correction: rolling-resistance temperature coefficient K0 [1/K].
+    #[arg(long, default_value_t = hubsim_core::procedures::coastdown_log::K0_DEFAULT_PER_K, value_parser = finite_f64, allow_negative_numbers = true)]
+    k0_per_k: f64,
     /// Machine-readable output on stdout.
     #[arg(long)]
     json: bool,
 }
 
-fn fit(a: FitArgs) -> Result<()> {
-    use hubsim_core::procedures::coastdown_fit::{fit_interval_times, IntervalTime};
-    if !(50.0..=100_000.0).contains(&a.test_mass_kg) {
-        anyhow::bail!(
-            "--test-mass-kg {}: must lie in [50, 100000] kg",
-            a.test_mass_kg
-        );
-    }
-    let m_r = a.rotational_mass_kg.unwrap_or(0.03 * a.test_mass_kg);
-    if !(0.0..=0.5 * a.test_mass_kg).contains(&m_r) {
-        anyhow::bail!("--rotational-mass-kg {m_r}: must lie in [0, half the test mass]");
-    }
-    let name = a.file.display().to_string();
-    let text = crate::tire_file::read_text(&a.file)?;
-    let mut reader = crate::tire_file::csv_reader(&text);
+/// Reads an interval-time table.
+fn read_table(
+    name: &str,
+    text: &str,
+) -> Result<Vec<hubsim_core::procedures::coastdown_fit::IntervalTime>> {
+    use hubsim_core::procedures::coastdown_fit::IntervalTime;
+    let mut reader = crate::tire_file::csv_reader(text);
     let headers = reader
         .headers()
         .map_err(|e| anyhow::anyhow!("{name}: cannot read the header: {e}"))?
@@ -97,11 +124,159 @@ fn fit(a: FitArgs) -> Result<()> {
             dt_s: num(it, "dt_s")?,
         });
     }
+    Ok(times)
+}
+
+/// Reads a raw log of runs and returns the interval times and the number of runs.
+fn read_runs(
+    a: &FitArgs,
+) -> Result<(
+    Vec<hubsim_core::procedures::coastdown_fit::IntervalTime>,
+    usize,
+)> {
+    use crate::measured::{read_log, si, warn_notes, ColumnSpec, ColumnsFile};
+    use hubsim_core::procedures::coastdown_log::{interval_times, CoastdownRun};
+    let file = match &a.columns {
+        Some(p) => ColumnsFile::read(p)?,
+        None => ColumnsFile::default(),
+    };
+    let pick = |flag: &Option<String>, from: &Option<String>, option: &str| -> Result<String> {
+        flag.clone().or(from.clone()).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: not an interval-time table (no `reference_speed_kmh` column); for a raw log give --{option} (or `{option}` in --columns)",
+                a.file.display()
+            )
+        })
+    };
+    let time = ColumnSpec::parse(&pick(&a.time, &file.time, "time")?)?;
+    let speed = ColumnSpec::parse(&pick(&a.speed, &file.speed, "speed")?)?;
+    let run = pick(&a.run, &file.run, "run")?;
+    let direction = pick(&a.direction, &file.direction, "direction")?;
+    let log = read_log(
+        &a.file,
+        &time,
+        &[(speed.clone(), si("m/s"))],
+        &[run.clone(), direction.clone()],
+        20,
+    )?;
+    warn_notes(&log);
+    let v = log.signal(&speed.name)?;
+    let runs_col = &log.text[0].1;
+    let dirs_col = &log.text[1].1;
+    let mut labels: Vec<String> = runs_col.iter().map(|(_, r)| r.clone()).collect();
+    labels.dedup();
+    let mut seen = Vec::new();
+    for l in labels {
+        if !seen.contains(&l) {
+            seen.push(l);
+        }
+    }
+    let mut runs = Vec::new();
+    for label in &seen {
+        let times: Vec<f64> = runs_col
+            .iter()
+            .filter(|(_, r)| r == label)
+            .map(|(t, _)| *t)
+            .collect();
+        let dir = dirs_col
+            .iter()
+            .find(|(t, _)| times.first() == Some(t))
+            .map(|(_, d)| d.to_ascii_lowercase())
+            .unwrap_or_default();
+        let direction_b = match dir.as_str() {
+            "a" => false,
+            "b" => true,
+            other => anyhow::bail!(
+                "{}: run `{label}`: direction `{other}` is neither a nor b (column `{direction}`)",
+                log.source
+            ),
+        };
+        let (mut t, mut x) = (Vec::new(), Vec::new());
+        for (k, &ts) in v.t.iter().enumerate() {
+            if times.binary_search_by(|p| p.total_cmp(&ts)).is_ok() {
+                t.push(ts);
+                x.push(v.x[k]);
+            }
+        }
+        if t.len() < 20 {
+            anyhow::bail!(
+                "{}: run `{label}` has {} valid speed sample(s); at least 20 are needed",
+                log.source,
+                t.len()
+            );
+        }
+        runs.push(CoastdownRun {
+            label: label.clone(),
+            direction_b,
+            time_s: t,
+            speed_mps: x,
+        });
+    }
+    let refs = hubsim_core::procedures::coastdown::reference_speeds_kmh(a.top_kmh);
+    let times = interval_times(&runs, &refs, DELTA_V_KMH)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", log.source))?;
+    Ok((times, runs.len()))
+}
+
+fn fit(a: FitArgs) -> Result<()> {
+    use hubsim_core::procedures::coastdown_fit::fit_interval_times;
+    use hubsim_core::procedures::coastdown_log::{correct_to_reference, TestConditions};
+    if !(50.0..=100_000.0).contains(&a.test_mass_kg) {
+        anyhow::bail!(
+            "--test-mass-kg {}: must lie in [50, 100000] kg",
+            a.test_mass_kg
+        );
+    }
+    let m_r = a.rotational_mass_kg.unwrap_or(0.03 * a.test_mass_kg);
+    if !(0.0..=0.5 * a.test_mass_kg).contains(&m_r) {
+        anyhow::bail!("--rotational-mass-kg {m_r}: must lie in [0, half the test mass]");
+    }
+    if !(25.0..=300.0).contains(&a.top_kmh) {
+        anyhow::bail!("--top-kmh {}: must lie in [25, 300] km/h", a.top_kmh);
+    }
+    let name = a.file.display().to_string();
+    let text = crate::tire_file::read_text(&a.file)?;
+    let is_table = text
+        .lines()
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .is_some_and(|l| l.contains("reference_speed_kmh"));
+    let (times, runs) = if is_table {
+        (read_table(&name, &text)?, None)
+    } else {
+        let (t, n) = read_runs(&a)?;
+        (t, Some(n))
+    };
     let result = fit_interval_times(&times, a.test_mass_kg + m_r, DELTA_V_KMH)
         .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    let corrected = match a.temperature_c {
+        Some(temperature_c) => Some(
+            correct_to_reference(
+                result.f0_n,
+                result.f1_n_per_kmh,
+                result.f2_n_per_kmh2,
+                &TestConditions {
+                    temperature_c,
+                    pressure_kpa: a.pressure_kpa.unwrap_or(100.0),
+                    wind_mps: a.wind_mps.unwrap_or(0.0),
+                    average_mass_kg: a.average_mass_kg.unwrap_or(a.test_mass_kg),
+                    test_mass_kg: a.test_mass_kg,
+                    k0_per_k: a.k0_per_k,
+                },
+            )
+            .map_err(|e| anyhow::anyhow!("correction to reference conditions: {e}"))?,
+        ),
+        None => {
+            if a.pressure_kpa.is_some() || a.wind_mps.is_some() || a.average_mass_kg.is_some() {
+                anyhow::bail!("the correction to reference conditions needs --temperature-c");
+            }
+            None
+        }
+    };
     if a.json {
         return print_json(&json!({
             "file": name,
+            "input": if is_table { "interval_times" } else { "speed_log" },
+            "runs": runs,
             "test_mass_kg": a.test_mass_kg,
             "rotational_mass_kg": m_r,
             "f0_n": result.f0_n,
@@ -110,10 +285,12 @@ fn fit(a: FitArgs) -> Result<()> {
             "std_error": {"f0_n": result.std_error[0], "f1_n_per_kmh": result.std_error[1], "f2_n_per_kmh2": result.std_error[2]},
             "precision_pass": result.precision_pass,
             "rows": result.rows,
+            "corrected": corrected,
         }));
     }
     println!(
-        "{name}: test mass {} kg + rotational mass {m_r:.1} kg",
+        "{name}: {}test mass {} kg + rotational mass {m_r:.1} kg",
+        runs.map_or(String::new(), |n| format!("{n} runs, ")),
         a.test_mass_kg
     );
     println!(
@@ -125,6 +302,12 @@ fn fit(a: FitArgs) -> Result<()> {
         result.f2_n_per_kmh2,
         result.std_error[2]
     );
+    if let Some(c) = &corrected {
+        println!(
+            "  at reference conditions: f0* = {:.2} N, f1* = {:.4} N/(km/h), f2* = {:.5} N/(km/h)² (K2 {:.4}, 1 + K0·(T − 20) = {:.4}, w1 {:.2} N, K1 {:.2} N)",
+            c.f0_n, c.f1_n_per_kmh, c.f2_n_per_kmh2, c.k2, c.rolling_factor, c.w1_n, c.k1_n
+        );
+    }
     println!(
         "{:>10} {:>6} {:>10} {:>10} {:>10} {:>6} {:>12}",
         "v_j km/h", "pairs", "dt_j s", "F_j N", "p_j", "pass", "more pairs"

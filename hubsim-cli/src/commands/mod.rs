@@ -1,9 +1,12 @@
 //! The `hubsim` subcommands, one module each.
 
+pub mod align;
 pub mod analyze;
 pub mod coastdown;
 pub mod compare;
 pub mod cycle;
+pub mod identify;
+pub mod loadset;
 pub mod run;
 pub mod surface;
 pub mod tire;
