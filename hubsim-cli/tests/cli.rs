@@ -751,3 +751,501 @@ fn coastdown_fit_of_an_interval_table() {
     ]);
     assert!(e.contains("test-mass-kg"), "{e}");
 }
+
+/// A `hubsim run` time series at 10 ms of the WLTC class 1 (short), written once per test.
+fn wltc1_log(name: &str) -> PathBuf {
+    let dir = tmp(name);
+    json_of(&hubsim(&[
+        "run",
+        "--set",
+        "cycle=wltc_class1",
+        "--set",
+        "run.output_interval_ms=10",
+        "--out",
+        dir.to_str().expect("utf8"),
+        "--json",
+    ]));
+    dir.join("timeseries.csv")
+}
+
+#[test]
+fn identify_radius_and_gps_from_a_run_log() {
+    let log = wltc1_log("id-run");
+    let f = log.to_str().expect("utf8");
+    let plots = tmp("id-plots");
+    let v = json_of(&hubsim(&[
+        "identify",
+        "radius",
+        f,
+        "--time",
+        "t_s",
+        "--speed",
+        "v_kmh:km/h",
+        "--wheel-speed",
+        "wheel_fl_rpm:rpm",
+        "--wheel-speed",
+        "wheel_rr_rpm:rpm",
+        "--torque",
+        "hub_torque_fl_nm",
+        "--torque",
+        "hub_torque_fr_nm",
+        "--plots",
+        plots.to_str().expect("utf8"),
+        "--json",
+    ]));
+    let wheels = v["wheels"].as_array().expect("wheels");
+    assert_eq!(wheels.len(), 2);
+    assert_eq!(wheels[0]["wheel"], "wheel_fl_rpm");
+    for (w, truth) in wheels.iter().zip([0.3062, 0.3085]) {
+        let r = w["radius_m"].as_f64().expect("radius");
+        assert!((r - truth).abs() / truth < 1e-3, "{r} vs {truth}");
+        assert!(w["std_error"].as_f64().expect("se") > 0.0);
+    }
+    for p in ["radius_fit.svg", "radius_residuals.svg"] {
+        assert!(std::fs::read_to_string(plots.join(p))
+            .expect("plot")
+            .starts_with("<svg"));
+    }
+    // The GPS regression on the same log: front axle, m = TM + rear wheels' Σ I/r², road load
+    // less the front tires' rolling resistance (0.008·8677 N = 69.4 N), weight transfer
+    // m·h/L = 306.7 N per m/s² off the 8677 N static front load.
+    let v = json_of(&hubsim(&[
+        "identify",
+        "gps",
+        f,
+        "--time",
+        "t_s",
+        "--speed",
+        "v_kmh:km/h",
+        "--wheel-speed",
+        "wheel_fl_rpm:rpm",
+        "--wheel-speed",
+        "wheel_fr_rpm:rpm",
+        "--mass-kg",
+        "1467.4",
+        "--road-load",
+        "50.6,0.3,0.035",
+        "--driven-load-n",
+        "8677",
+        "--load-transfer-n-per-mps2",
+        "306.7",
+        "--plots",
+        plots.to_str().expect("utf8"),
+        "--json",
+    ]));
+    let slope = v["slip_slope"]["slip_slope"].as_f64().expect("slope");
+    let r = v["radius_m"].as_f64().expect("r");
+    assert!((slope - 34.0).abs() / 34.0 < 0.05, "{slope}");
+    assert!((r - 0.3062).abs() / 0.3062 < 2e-3, "{r}");
+    // A missing column is named with the columns the file has.
+    let e = bad_input(&[
+        "identify",
+        "radius",
+        f,
+        "--time",
+        "t_s",
+        "--speed",
+        "speed",
+        "--wheel-speed",
+        "wheel_fl_rpm:rpm",
+    ]);
+    assert!(
+        e.contains("missing column `speed`") && e.contains("v_kmh"),
+        "{e}"
+    );
+    let e = bad_input(&[
+        "identify",
+        "radius",
+        f,
+        "--time",
+        "t_s",
+        "--speed",
+        "v_kmh:furlongs",
+    ]);
+    assert!(e.contains("unknown unit"), "{e}");
+}
+
+#[test]
+fn coastdown_fit_from_a_raw_log_and_loadset() {
+    let log = tmp("cd-raw.csv");
+    let out = hubsim(&[
+        "coastdown",
+        "simulate",
+        "--log",
+        log.to_str().expect("utf8"),
+        "--pairs",
+        "3",
+        "--wind-mps",
+        "1.5",
+        "--noise-kmh",
+        "0.1",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let v = json_of(&hubsim(&[
+        "coastdown",
+        "fit",
+        log.to_str().expect("utf8"),
+        "--time",
+        "time_s",
+        "--speed",
+        "speed_kmh:km/h",
+        "--run",
+        "run",
+        "--direction",
+        "direction",
+        "--test-mass-kg",
+        "1450",
+        "--rotational-mass-kg",
+        "35.7",
+        "--temperature-c",
+        "20",
+        "--wind-mps",
+        "1.5",
+        "--json",
+    ]));
+    assert_eq!(v["input"], "speed_log");
+    assert_eq!(v["runs"], 6);
+    let c = &v["corrected"];
+    for speed in [20.0, 60.0, 100.0, 130.0] {
+        let truth = 120.0 + 0.30 * speed + 0.035 * speed * speed;
+        let fit = c["f0_n"].as_f64().expect("f0")
+            + c["f1_n_per_kmh"].as_f64().expect("f1") * speed
+            + c["f2_n_per_kmh2"].as_f64().expect("f2") * speed * speed;
+        assert!(
+            (fit - truth).abs() / truth < 0.01,
+            "{speed}: {fit} vs {truth}"
+        );
+    }
+    // Load setting: the roller from a naive set (the target, which counts the drum's rolling
+    // resistance twice) and the hub stand.
+    let v = json_of(&hubsim(&[
+        "loadset",
+        "--stand",
+        "roller",
+        "--set",
+        "roller.set_f0_n=120",
+        "--set",
+        "roller.set_f1_n_per_kmh=0.3",
+        "--set",
+        "roller.set_f2_n_per_kmh2=0.035",
+        "--json",
+    ]));
+    assert_eq!(v["converged"], true);
+    let its = v["iterations"].as_array().expect("iterations");
+    assert!(its.len() >= 2 && its.len() <= 5, "{its:?}");
+    assert!(its[its.len() - 1]["max_abs_error_n"].as_f64().expect("e") <= 10.0);
+    let v = json_of(&hubsim(&["loadset", "--stand", "hub", "--json"]));
+    assert_eq!(v["converged"], true);
+    let e = bad_input(&["loadset", "--stand", "road"]);
+    assert!(e.contains("road"), "{e}");
+    // A log without the run column named.
+    let e = bad_input(&[
+        "coastdown",
+        "fit",
+        log.to_str().expect("utf8"),
+        "--time",
+        "time_s",
+        "--speed",
+        "speed_kmh:km/h",
+        "--run",
+        "lap",
+        "--direction",
+        "direction",
+        "--test-mass-kg",
+        "1450",
+    ]);
+    assert!(e.contains("missing column `lap`"), "{e}");
+}
+
+#[test]
+fn align_finds_a_known_delay() {
+    // dyno speed at 100 Hz, the CAN copy 40 ms late at 50 Hz, junk lines before the header,
+    // `;` separators, some empty cells and a repeated time stamp.
+    let f = tmp("align.csv");
+    let mut text = String::from("logger v2.1\nexported 2026-12-14\n");
+    text += "t;dyno;can\n";
+    for k in 0..3000 {
+        let t = f64::from(k) * 0.01;
+        let sig = |t: f64| 300.0 + 40.0 * (0.9 * t).sin() + 15.0 * (3.1 * t).sin();
+        let can = if k % 2 == 0 {
+            format!("{:.4}", sig(t - 0.04))
+        } else {
+            String::new()
+        };
+        text += &format!("{t:.3};{:.4};{can}\n", sig(t));
+        if k == 1500 {
+            text += &format!("{t:.3};{:.4};\n", sig(t));
+        }
+    }
+    std::fs::write(&f, text).expect("write");
+    let out = hubsim(&[
+        "align",
+        f.to_str().expect("utf8"),
+        "--time",
+        "t",
+        "--reference",
+        "dyno",
+        "--delayed",
+        "can",
+        "--max-lag-s",
+        "0.3",
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let v = json_of(&out);
+    let d = v["delay_s"].as_f64().expect("delay");
+    assert!((d - 0.04).abs() < 0.002, "{d}");
+    assert!(stderr.contains("repeated time stamp"), "{stderr}");
+}
+
+#[test]
+fn sensitivity_table_json() {
+    let v = json_of(&hubsim(&[
+        "analyze",
+        "sensitivity",
+        "--set",
+        "cycle=wltc_class1",
+        "--json",
+    ]));
+    let rows = v["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 3);
+    assert_eq!(rows[0]["parameter"], "radius");
+    let rev = rows[0]["axle_revolutions_pct"].as_f64().expect("rev");
+    assert!((rev + 0.99).abs() < 0.05, "{rev}");
+}
+
+#[test]
+fn mutated_logs_give_one_error_line_and_never_panic() {
+    // A good log (the coast-down raw log), mutated: truncated, cells garbled, the header
+    // removed or renamed, NaN and infinities, binary junk, repeated lines, an empty file.
+    let good = tmp("fuzz-good.csv");
+    assert!(hubsim(&[
+        "coastdown",
+        "simulate",
+        "--log",
+        good.to_str().expect("utf8"),
+        "--pairs",
+        "1",
+        "--from-kmh",
+        "60",
+    ])
+    .status
+    .success());
+    let text = std::fs::read_to_string(&good).expect("read");
+    let lines: Vec<&str> = text.lines().collect();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move |n: usize| {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 33) as usize % n.max(1)
+    };
+    let junk = [
+        "", "NaN", "inf", "-", "1e999", "x", "\u{0}", "12,5", "\"", "a;b",
+    ];
+    let mut cases = 0;
+    for m in 0..120 {
+        let mut ls: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+        match m % 8 {
+            0 => ls.truncate(next(ls.len())),
+            1 => {
+                for _ in 0..20 {
+                    let i = next(ls.len());
+                    let mut cells: Vec<String> = ls[i].split(',').map(String::from).collect();
+                    let c = next(cells.len());
+                    cells[c] = junk[next(junk.len())].to_string();
+                    ls[i] = cells.join(",");
+                }
+            }
+            2 => {
+                ls.retain(|l| !l.starts_with("time_s"));
+            }
+            3 => {
+                if let Some(h) = ls.iter_mut().find(|l| l.starts_with("time_s")) {
+                    *h = h.replace("speed_kmh", "spd");
+                }
+            }
+            4 => {
+                let i = next(ls.len());
+                ls.insert(i, "\u{1}\u{2}\u{ff}binary\u{7f}".into());
+            }
+            5 => {
+                let i = next(ls.len());
+                let l = ls[i].clone();
+                for _ in 0..5 {
+                    ls.insert(i, l.clone());
+                }
+            }
+            6 => ls.clear(),
+            _ => {
+                let n = ls.len();
+                ls.swap(next(n), next(n));
+            }
+        }
+        let f = tmp(&format!("fuzz-{m}.csv"));
+        std::fs::write(&f, ls.join("\n")).expect("write");
+        for args in [
+            vec![
+                "coastdown",
+                "fit",
+                f.to_str().expect("utf8"),
+                "--time",
+                "time_s",
+                "--speed",
+                "speed_kmh:km/h",
+                "--run",
+                "run",
+                "--direction",
+                "direction",
+                "--test-mass-kg",
+                "1450",
+                "--top-kmh",
+                "50",
+            ],
+            vec![
+                "identify",
+                "radius",
+                f.to_str().expect("utf8"),
+                "--time",
+                "time_s",
+                "--speed",
+                "speed_kmh:km/h",
+                "--wheel-speed",
+                "speed_kmh",
+            ],
+        ] {
+            let out = hubsim(&args);
+            let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+            assert!(
+                !stderr.contains("panicked") && !stderr.contains("internal error"),
+                "mutation {m}: {stderr}"
+            );
+            match out.status.code() {
+                Some(0) => {}
+                Some(2) => {
+                    let errors: Vec<&str> =
+                        stderr.lines().filter(|l| l.starts_with("error:")).collect();
+                    assert_eq!(errors.len(), 1, "mutation {m}: {stderr}");
+                }
+                other => panic!("mutation {m}: exit {other:?}: {stderr}"),
+            }
+            cases += 1;
+        }
+    }
+    assert_eq!(cases, 240);
+}
+
+#[test]
+fn identify_inertia_slip_slope_and_tire_temperature_commands() {
+    // Inertia: a free wheel I = 0.83 kg·m² with drag 3 N·m + 0.02·ω under a torque square
+    // wave, logged at 200 Hz (speed in rpm).
+    let f = tmp("inertia.csv");
+    let mut text = String::from("time,n,torque\n");
+    let (mut w, dt) = (10.0f64, 1e-4);
+    for k in 0..200_000 {
+        let t = f64::from(k) * dt;
+        let tq = if (t * 0.7).fract() < 0.5 { 60.0 } else { -40.0 };
+        w += dt * (tq - 3.0 - 0.02 * w) / 0.83;
+        if k % 50 == 0 {
+            text += &format!("{t:.4},{:.5},{tq:.3}\n", w * 30.0 / std::f64::consts::PI);
+        }
+    }
+    std::fs::write(&f, text).expect("write");
+    let v = json_of(&hubsim(&[
+        "identify",
+        "inertia",
+        f.to_str().expect("utf8"),
+        "--time",
+        "time",
+        "--wheel-speed",
+        "n:rpm",
+        "--torque",
+        "torque",
+        "--radius-m",
+        "0.3062",
+        "--mass-in-running-order-kg",
+        "1340",
+        "--plots",
+        tmp("inertia-plots").to_str().expect("utf8"),
+        "--json",
+    ]));
+    let i = v["wheels"][0]["inertia_kgm2"].as_f64().expect("I");
+    assert!((i - 0.83).abs() / 0.83 < 0.03, "{i}");
+    let mr = v["wheels"][0]["rotational_mass_kg"].as_f64().expect("m_r");
+    assert!((mr - 0.83 / (0.3062 * 0.3062)).abs() < 0.3, "{mr}");
+    assert!((v["three_percent_rule_kg"].as_f64().expect("3 %") - 0.03 * 1365.0).abs() < 1e-9);
+    // Slip slope: Cx = 30 at 22 m/s, κ = Fx/(30·Fz), a columns file for the mapping.
+    let f = tmp("slip.csv");
+    let mut text = String::from("t,v,w,fx,fz\n");
+    for k in 0..2000 {
+        let t = f64::from(k) * 0.01;
+        let fx = 1500.0 * (0.5 * t).sin();
+        let fz = 4300.0;
+        let kappa = fx / (30.0 * fz);
+        let w = 22.0 * (1.0 + kappa) / 0.3;
+        text += &format!("{t},{},{w},{fx},{fz}\n", 22.0);
+    }
+    std::fs::write(&f, text).expect("write");
+    let cols = tmp("slip-columns.toml");
+    std::fs::write(
+        &cols,
+        "time = \"t\"\nspeed = \"v\"\nwheel_speed = [\"w\"]\nforce = \"fx\"\nnormal_load = \"fz\"\n",
+    )
+    .expect("write");
+    let v = json_of(&hubsim(&[
+        "identify",
+        "slip-slope",
+        f.to_str().expect("utf8"),
+        "--columns",
+        cols.to_str().expect("utf8"),
+        "--radius-m",
+        "0.3",
+        "--plots",
+        tmp("slip-plots").to_str().expect("utf8"),
+        "--json",
+    ]));
+    let cx = v["wheels"][0]["slip_slope"].as_f64().expect("cx");
+    assert!((cx - 30.0).abs() < 0.01, "{cx}");
+    // Tire temperature: radius 0.3062 m + 2e-5 m/K over a first-order rise (τ 300 s, 0.8 K per
+    // m/s), the temperature logged in °C from 15 °C ambient.
+    let f = tmp("tire-temp.csv");
+    let mut text = String::from("t,v,w,temp\n");
+    let mut rise = 0.0;
+    for k in 0..3600 {
+        let t = f64::from(k);
+        let v = if k < 100 {
+            0.1
+        } else if k < 2000 {
+            25.0
+        } else {
+            10.0
+        };
+        rise = (rise + 1.0 / 300.0 * 0.8 * v) / (1.0 + 1.0 / 300.0);
+        let r = 0.3062 + 2e-5 * rise;
+        text += &format!("{t},{v},{},{}\n", v / r, 15.0 + rise);
+    }
+    std::fs::write(&f, text).expect("write");
+    let v = json_of(&hubsim(&[
+        "identify",
+        "tire-temperature",
+        f.to_str().expect("utf8"),
+        "--time",
+        "t",
+        "--speed",
+        "v",
+        "--wheel-speed",
+        "w",
+        "--temperature",
+        "temp:°C",
+        "--ambient-c",
+        "15",
+        "--plots",
+        tmp("tt-plots").to_str().expect("utf8"),
+        "--json",
+    ]));
+    let tau = v["time_constant_s"].as_f64().expect("tau");
+    assert!((tau - 300.0).abs() / 300.0 < 0.13, "{tau}");
+    let gain = v["radius_gain"].as_f64().expect("gain");
+    assert!((gain - 2e-5).abs() < 1e-7, "{gain}");
+}

@@ -69,8 +69,8 @@ pub fn run(a: AlignArgs) -> Result<()> {
         return print_json(&out);
     }
     println!(
-        "`{}` lags `{}` by {:.4} s (correlation {:.4}); shift its time stamps by −{:.4} s",
-        d.name, r.name, delay.delay_s, delay.correlation, delay.delay_s
+        "`{}` lags `{}` by {:.4} s (correlation {:.4}); shift its time stamps by {:+.4} s to align it",
+        d.name, r.name, delay.delay_s, delay.correlation, -delay.delay_s
     );
     Ok(())
 }

@@ -341,9 +341,69 @@ pub struct SimulateArgs {
     /// Override a scenario value, e.g. `--set vehicle.test_mass_kg=1600` (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     sets: Vec<String>,
+    /// Also write a raw log of `--pairs` pairs of runs (CSV time_s,speed_kmh,run,direction at
+    /// 10 Hz), the kind of file `coastdown fit` reads: a synthetic road log to practise on.
+    #[arg(long)]
+    log: Option<PathBuf>,
+    /// Pairs of runs in the log.
+    #[arg(long, default_value_t = 3)]
+    pairs: usize,
+    /// Wind in the log: a headwind in direction a, a tailwind in b [m/s].
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64, allow_negative_numbers = true)]
+    wind_mps: f64,
+    /// Speed noise in the log (standard deviation) [km/h].
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f64)]
+    noise_kmh: f64,
     /// Machine-readable output on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// Writes a synthetic raw coast-down log of `pairs` pairs of runs.
+fn write_log(
+    path: &std::path::Path,
+    road: &hubsim_core::mounting::vehicle::MountedVehicle,
+    surfaces: &hubsim_core::surface::CornerSurfaces,
+    a: &SimulateArgs,
+) -> Result<()> {
+    use anyhow::Context;
+    use hubsim_core::procedures::coastdown::coastdown_trace;
+    if !(1..=20).contains(&a.pairs) {
+        anyhow::bail!("--pairs {}: 1 to 20", a.pairs);
+    }
+    if !(0.0..=5.0).contains(&a.noise_kmh) || a.wind_mps.abs() > 10.0 {
+        anyhow::bail!("--noise-kmh must lie in [0, 5] km/h and --wind-mps in [-10, 10] m/s");
+    }
+    let mut out = String::from("# synthetic coast-down log written by hubsim coastdown simulate\ntime_s,speed_kmh,run,direction\n");
+    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    let mut normal = move || {
+        let mut u = || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (u() + u() + u() + u() - 2.0) * 3f64.sqrt()
+    };
+    let mut t0 = 0.0;
+    for pair in 1..=a.pairs {
+        for (dir, wind) in [("a", a.wind_mps), ("b", -a.wind_mps)] {
+            let trace = coastdown_trace(road, surfaces, a.from_kmh, wind, a.dt_ms / 1000.0);
+            let every = ((0.1 / (a.dt_ms / 1000.0)).round() as usize).max(1);
+            for &(t, v) in trace.iter().step_by(every) {
+                out += &format!(
+                    "{:.3},{:.3},{pair}{dir},{dir}\n",
+                    t0 + t,
+                    v * 3.6 + a.noise_kmh * normal()
+                );
+            }
+            t0 += trace.last().map_or(0.0, |p| p.0) + 60.0;
+        }
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    std::fs::write(path, out).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Runs `hubsim coastdown …`.
@@ -378,6 +438,10 @@ pub fn run(cmd: CoastdownCommand) -> Result<()> {
     let m_physical = vehicle.test_mass_kg + road.rotating_mass_in_neutral_kg();
     let (rows, steps) =
         simulate_road_coastdown(road, &setup.surfaces, a.from_kmh, m, a.dt_ms / 1000.0);
+    if let Some(path) = &a.log {
+        write_log(path, road, &setup.surfaces, &a)?;
+        eprintln!("wrote {} ({} pairs of runs)", path.display(), a.pairs);
+    }
     let (f0, f1, f2) = vehicle.road_load.wltp();
     let exact = |v: f64| {
         analytic_interval_s(
