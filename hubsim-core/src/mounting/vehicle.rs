@@ -1,24 +1,23 @@
-//! The road mounting: the vehicle with its real wheels and tires on a road — the reference that
-//! every stand is compared against.
+//! The vehicle under test on any mounting: its powertrain, brakes and hubs are the same on the
+//! road, the roller and the hub stand; [`MountedVehicle::ground`] says what the hubs are coupled
+//! to ([`crate::mounting::road`], [`crate::mounting::roller`], [`crate::mounting::hub`]).
 //!
 //! Bodies: engine crankshaft; gearbox input shaft (its own speed in neutral, tied to the carrier
-//! in gear); the differential carrier; four wheels; the vehicle body (translation). Couplings:
-//! the clutch and the brakes as friction elements ([`crate::friction`]), the gearbox as an ideal
-//! ratio with efficiency, one open differential with half-shafts per driven axle
-//! ([`crate::powertrain::driveline`]), and each tire with transient slip ([`crate::wheel`]).
-//! Normal loads come from the pitch–heave body model ([`crate::vehicle::body`]; or, if chosen,
-//! quasi-statically from the static split, the weight transfer of last step's acceleration and
-//! the grade), plus the operator's per-wheel load offsets.
+//! in gear); the differential carrier; per corner the wheel (road, roller) or the hub (hub
+//! stand); and what the ground side adds (the vehicle body, the drums, the dyno rotors).
+//! Couplings: the clutch and the brakes as friction elements ([`crate::friction`]), the gearbox
+//! as an ideal ratio with efficiency, one open differential with half-shafts per driven axle
+//! ([`crate::powertrain::driveline`]).
 //!
 //! Step: forces from the state at the start of the step (explicit), then all speeds
 //! (semi-implicit Euler: the friction elements solved for sticking within the step), then
-//! angles and tire deflections from the new speeds. [`MountedVehicle::max_stable_dt_s`] gives the
-//! largest stable step from the parameters (3.06 ms for the reference vehicle, whose stiffest
-//! mode is the carrier on its shafts in neutral at 327 rad/s; the default step is 1 ms), and a
-//! test shows the run diverging, and the fault being flagged, beyond the bound.
+//! angles and deflections from the new speeds. [`MountedVehicle::max_stable_dt_s`] gives the
+//! largest stable step from the parameters (3.06 ms for the reference vehicle on the road, whose
+//! stiffest mode is the carrier on its shafts in neutral at 327 rad/s; the default step is
+//! 1 ms), and a test shows the run diverging, and the fault being flagged, beyond the bound.
 //!
-//! How the road load is split (nothing counted twice): the vehicle's road-load coefficients are
-//! the total a coast-down measures. The tire rolling-resistance model acts at each wheel as a
+//! How the road load is split on the road (nothing counted twice; the stands: their modules):
+//! the vehicle's road-load coefficients are the total a coast-down measures. The tire rolling-resistance model acts at each wheel as a
 //! torque, and the body receives the rest, `F_road(v) − Σ F_rr,i`. The driveline in neutral has
 //! no drag of its own here (its drag is in the coefficients). The vehicle's `rotational_mass`
 //! parameter is not used: the wheels, the driveline and the engine are simulated with their own
