@@ -13,7 +13,9 @@
 //!   − C/m` with `a_k` the central difference of the ground speed, C the driven axle's slip
 //!   stiffness \[N\]: slope `s = 2π·r_d·C/m`, intercept `c = −C/m`, so `C = −c·m` and
 //!   `r_d = −s/(2π·c)` (with the road load known from a coast-down the intercept is not biased by
-//!   it).
+//!   it). Noise in the wheel and ground speeds attenuates the slope; it is corrected by the
+//!   regressor's reliability `λ = 1 − σ²/var(n/v)`, σ² estimated from the first differences of
+//!   the raw `n/v` (regression calibration).
 //! * Tire temperature and radius (D17): `τ·dϑ/dt = β·v − ϑ` (ϑ the rise over ambient) and
 //!   `r = r0 + k·ϑ`; with the temperature measured, `τ` and `β` from the temperature and then
 //!   `r0`, `k` from the radius; without, `r = r0 + γ·g_τ(v)` with `g_τ` the first-order filter
@@ -280,8 +282,10 @@ pub struct GpsRegression {
     pub stiffness_n: Estimate,
     /// Dynamic radius \[m\].
     pub radius_m: Estimate,
-    /// The regression (coefficients `[c, s]`).
+    /// The regression (coefficients `[c, s]`, before the correction for errors in `x`).
     pub fit: LinearFit,
+    /// The reliability λ of the regressor the slope was divided by (1: no noise in `x`).
+    pub reliability: f64,
     /// Regressor `n/v` [1/m] per used sample.
     pub x: Vec<f64>,
     /// `(a + F_road/m)/load ratio` [m/s²] per used sample.
@@ -328,6 +332,28 @@ pub fn gps_regression(
         }
     }
     let ones = vec![1.0; x.len()];
+    let (first, _) = least_squares::fit_robust(&[&ones, &x], &y, "gps regression")?;
+    // Selecting by y (traction) truncates on the noisy dependent variable and flattens the
+    // slope; the second pass selects by the regressor instead — the slip the first pass's
+    // radius gives, κ = 2π·r·n/v − 1 > 0.1 % — which leaves the slope unbiased.
+    let r_first = -first.coefficients[1] / (2.0 * std::f64::consts::PI * first.coefficients[0]);
+    if r_first.is_finite() && r_first > 0.0 {
+        let x_min = (1.0 + 1e-3) / (2.0 * std::f64::consts::PI * r_first);
+        x.clear();
+        y.clear();
+        for k in 0..n {
+            if !(a[k].is_finite() && ns[k].is_finite() && vs[k] > v_min_mps) {
+                continue;
+            }
+            let xk = ns[k] / vs[k];
+            let ratio = load_ratio(a[k]);
+            if xk > x_min && ratio > 0.2 {
+                x.push(xk);
+                y.push((a[k] + road_force_n(vs[k]) / m_eff_kg) / ratio);
+            }
+        }
+    }
+    let ones = vec![1.0; x.len()];
     let (fit, keep) = least_squares::fit_robust(&[&ones, &x], &y, "gps regression")?;
     let (x, y): (Vec<f64>, Vec<f64>) = x
         .iter()
@@ -336,7 +362,33 @@ pub fn gps_regression(
         .filter(|(_, &k)| k)
         .map(|((&x, &y), _)| (x, y))
         .unzip();
-    let (c, s) = (fit.coefficients[0], fit.coefficients[1]);
+    // Errors in the regressor: the noise of n/v attenuates the slope by the reliability
+    // λ = 1 − σ²_noise/var(x) (regression calibration). σ² of the raw n/v from its first
+    // differences (robust: 1.4826·MAD/√2), divided by the window for the smoothed x.
+    let raw: Vec<f64> = (0..n)
+        .filter(|&k| v_mps[k] > v_min_mps && n_rps[k].is_finite())
+        .map(|k| n_rps[k] / v_mps[k])
+        .collect();
+    let mut diffs: Vec<f64> = raw.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    diffs.sort_by(f64::total_cmp);
+    let sigma_raw = diffs.get(diffs.len() / 2).map_or(0.0, |m| 1.4826 * m / 2f64.sqrt());
+    let noise_var = sigma_raw * sigma_raw / window.max(1) as f64;
+    let mean = |z: &[f64]| z.iter().sum::<f64>() / z.len().max(1) as f64;
+    let reliability = |xs: &[f64]| {
+        let m = mean(xs);
+        let var = xs.iter().map(|v| (v - m).powi(2)).sum::<f64>() / xs.len().max(1) as f64;
+        if var > 0.0 {
+            (1.0 - noise_var / var).clamp(0.5, 1.0)
+        } else {
+            1.0
+        }
+    };
+    let lambda = reliability(&x);
+    let correct = |c: f64, s: f64, xs: &[f64], ys: &[f64], l: f64| {
+        let s2 = s / l;
+        (c + (s - s2) * mean(xs) + 0.0 * mean(ys), s2)
+    };
+    let (c, s) = correct(fit.coefficients[0], fit.coefficients[1], &x, &y, lambda);
     if !(c < 0.0 && s > 0.0) {
         return Err(err(
             "gps regression",
@@ -349,7 +401,11 @@ pub fn gps_regression(
         let ones = vec![1.0; q - p];
         least_squares::fit_robust(&[&ones, &x[p..q]], &y[p..q], "gps regression")
             .ok()
-            .map(|(f, _)| f.coefficients)
+            .map(|(f, _)| {
+                let l = reliability(&x[p..q]);
+                let (c, s) = correct(f.coefficients[0], f.coefficients[1], &x[p..q], &y[p..q], l);
+                vec![c, s]
+            })
     };
     let block_c = block_std_error(x.len(), 10, |p, q| {
         block_fit(p, q).map(|c| -c[0] * m_eff_kg)
@@ -378,6 +434,7 @@ pub fn gps_regression(
             points: x.len(),
         },
         fit,
+        reliability: lambda,
         x,
         y,
     })
