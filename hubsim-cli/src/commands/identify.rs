@@ -4,7 +4,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use hubsim_core::procedures::identify::{
-    gps_regression, radius_from_distance, radius_from_speeds, slip_free_mask,
+    coasting_mask, gps_regression, radius_from_distance, radius_from_speeds, slip_free_mask,
     slip_slope_constant_speed, tire_temperature, wheel_inertia, Estimate,
 };
 use serde_json::json;
@@ -186,8 +186,9 @@ fn thin(points: Vec<(f64, f64)>, n: usize) -> Vec<(f64, f64)> {
 pub struct RadiusArgs {
     #[command(flatten)]
     log: LogArgs,
-    /// `sections` (slip-free samples selected automatically) or `distance` (distance over
-    /// revolutions of the whole record).
+    /// `sections` (steady and coasting samples, selected automatically), `steady` (constant
+    /// speed, low hub torque), `coasting` (decelerating on the road load alone with no hub
+    /// torque; needs --torque) or `distance` (distance over revolutions of the whole record).
     #[arg(long, default_value = "sections")]
     method: String,
     /// Lowest speed of a slip-free sample [km/h].
@@ -295,7 +296,7 @@ fn radius(a: RadiusArgs) -> Result<()> {
     };
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     let window = (((0.5 / dt.max(1e-6)) as usize) | 1).max(3);
-    let mask = slip_free_mask(
+    let steady = slip_free_mask(
         &t,
         &v,
         torque_sum.as_deref(),
@@ -304,6 +305,31 @@ fn radius(a: RadiusArgs) -> Result<()> {
         a.max_torque_nm,
         window,
     );
+    let coasting = match &torque_sum {
+        Some(tq) => coasting_mask(
+            &t,
+            &v,
+            tq,
+            a.min_speed_kmh / 3.6,
+            a.max_accel_mps2,
+            0.6,
+            a.max_torque_nm,
+            window,
+        ),
+        None if a.method == "coasting" => {
+            bail!("--method coasting needs the hub torque (--torque) to tell coasting from braking")
+        }
+        None => vec![false; t.len()],
+    };
+    let mask: Vec<bool> = match a.method.as_str() {
+        "steady" => steady,
+        "coasting" => coasting,
+        _ => steady
+            .iter()
+            .zip(&coasting)
+            .map(|(s, c)| *s || *c)
+            .collect(),
+    };
     std::fs::create_dir_all(&a.log.plots)
         .with_context(|| format!("cannot create {}", a.log.plots.display()))?;
     let mut wheels = Vec::new();
@@ -311,7 +337,7 @@ fn radius(a: RadiusArgs) -> Result<()> {
     for c in &m.wheels {
         let w = log.signal(&c.name)?.at(&t);
         let est = match a.method.as_str() {
-            "sections" => {
+            "sections" | "steady" | "coasting" => {
                 let (e, fit) = radius_from_speeds(&v, &w, &mask)
                     .map_err(|e| anyhow::anyhow!("{}: wheel `{}`: {e}", log.source, c.name))?;
                 let pts: Vec<(f64, f64)> = (0..t.len())
@@ -339,14 +365,14 @@ fn radius(a: RadiusArgs) -> Result<()> {
             }
             "distance" => radius_from_distance(&t, &v, &w)
                 .map_err(|e| anyhow::anyhow!("{}: wheel `{}`: {e}", log.source, c.name))?,
-            other => bail!("--method {other}: `sections` or `distance`"),
+            other => bail!("--method {other}: `sections`, `steady`, `coasting` or `distance`"),
         };
         let mut row = estimate_json(&est, "radius_m");
         row["wheel"] = json!(c.name);
         wheels.push(row);
     }
     let mut files = Vec::new();
-    if a.method == "sections" {
+    if a.method != "distance" {
         files.push(plot(
             &a.log.plots,
             "radius_fit.svg",
@@ -669,17 +695,30 @@ fn tire_temp(a: TireTemperatureArgs) -> Result<()> {
         .filter(|&k| r[k].is_finite())
         .map(|k| (t[k], r[k]))
         .collect();
+    let driver: Vec<f64> = match &rise {
+        Some(rise) => rise.clone(),
+        None => hubsim_core::procedures::identify::first_order(&t, &v, fit.time_constant_s),
+    };
+    let model: Vec<(f64, f64)> = t
+        .iter()
+        .zip(&driver)
+        .filter(|(_, d)| d.is_finite())
+        .map(|(&tk, &d)| (tk, fit.radius_cold_m.value + fit.radius_gain.value * d))
+        .collect();
     let file = plot(
         &a.log.plots,
         "tire_temperature.svg",
-        "tire radius over the record (slip-free samples)",
+        "tire radius over the record: slip-free v/ω and the fitted temperature model",
         "time [s]",
         "radius [m]",
         vec![Series {
             label: "v/ω".into(),
             points: thin(pts, 3000),
         }],
-        vec![],
+        vec![Series {
+            label: format!("model, τ = {:.0} s", fit.time_constant_s),
+            points: thin(model, 3000),
+        }],
     )?;
     let out = json!({
         "file": log.source,

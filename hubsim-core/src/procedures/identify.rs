@@ -105,6 +105,32 @@ pub fn slip_free_mask(
         .collect()
 }
 
+/// Coasting samples: faster than `v_min_mps`, decelerating at `decel_min_mps2` to
+/// `decel_max_mps2` (the road load's own deceleration, not braking) with the hub torque below
+/// `torque_max_nm` (neutral or the clutch open). The hub torque is required: without it a
+/// braked wheel cannot be told from a coasting one.
+#[allow(clippy::too_many_arguments)]
+pub fn coasting_mask(
+    t: &[f64],
+    v_mps: &[f64],
+    torque_nm: &[f64],
+    v_min_mps: f64,
+    decel_min_mps2: f64,
+    decel_max_mps2: f64,
+    torque_max_nm: f64,
+    window: usize,
+) -> Vec<bool> {
+    let a = smoothed_derivative(t, v_mps, window);
+    (0..v_mps.len())
+        .map(|k| {
+            v_mps[k] > v_min_mps
+                && -a[k] >= decel_min_mps2
+                && -a[k] <= decel_max_mps2
+                && torque_nm[k].abs() < torque_max_nm
+        })
+        .collect()
+}
+
 /// D14: `r_d` from `v = r_d·ω` over the selected samples (a line through the origin).
 pub fn radius_from_speeds(
     v_mps: &[f64],
@@ -371,7 +397,9 @@ pub fn gps_regression(
         .collect();
     let mut diffs: Vec<f64> = raw.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
     diffs.sort_by(f64::total_cmp);
-    let sigma_raw = diffs.get(diffs.len() / 2).map_or(0.0, |m| 1.4826 * m / 2f64.sqrt());
+    let sigma_raw = diffs
+        .get(diffs.len() / 2)
+        .map_or(0.0, |m| 1.4826 * m / 2f64.sqrt());
     let noise_var = sigma_raw * sigma_raw / window.max(1) as f64;
     let mean = |z: &[f64]| z.iter().sum::<f64>() / z.len().max(1) as f64;
     let reliability = |xs: &[f64]| {
@@ -456,7 +484,7 @@ pub struct TireTemperatureFit {
 }
 
 /// First-order filter `τ·dg/dt = v − g` from `g = 0` (implicit Euler on the sample times).
-fn first_order(t: &[f64], v: &[f64], tau: f64) -> Vec<f64> {
+pub fn first_order(t: &[f64], v: &[f64], tau: f64) -> Vec<f64> {
     let mut g = vec![0.0; v.len()];
     for k in 1..v.len() {
         let dt = t[k] - t[k - 1];
