@@ -12,16 +12,8 @@ use hubsim_core::procedures::coastdown_log::{
 use hubsim_core::surface::{CornerSurfaces, Surface};
 use hubsim_core::vehicle::RoadLoad;
 
-/// A deterministic noise source (xorshift64*), uniform in [−1, 1].
-struct Noise(u64);
-impl Noise {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+mod common;
+use common::Noise;
 
 /// Six logged runs (three pairs) of `vehicle`, with wind ±1.5 m/s by direction.
 fn logged_runs(vehicle: &MountedVehicle, noise: &mut Noise) -> Vec<CoastdownRun> {
@@ -36,7 +28,7 @@ fn logged_runs(vehicle: &MountedVehicle, noise: &mut Noise) -> Vec<CoastdownRun>
                 // σ ≈ 0.1 km/h (uniform ±0.17 km/h), and a spike of +3 km/h every 400 samples.
                 let spike = if k % 40_000 == 20_000 { 3.0 / 3.6 } else { 0.0 };
                 t.push(ts);
-                v.push(vs + 0.17 / 3.6 * noise.next() + spike);
+                v.push(vs + 0.17 / 3.6 * noise.symmetric() + spike);
             }
             runs.push(CoastdownRun {
                 label: format!("{}{}", pair + 1, if b { 'b' } else { 'a' }),

@@ -18,19 +18,8 @@ use hubsim_core::run::{run_cycle, RunSettings};
 use hubsim_core::surface::{CornerSurfaces, Surface};
 use hubsim_core::units::rpm_to_radps;
 
-/// Deterministic noise, approximately normal with unit variance (sum of four uniforms).
-struct Noise(u64);
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        (self.uniform() + self.uniform() + self.uniform() + self.uniform() - 2.0) * 3f64.sqrt()
-    }
-}
+mod common;
+use common::Noise;
 
 struct Log {
     t: Vec<f64>,

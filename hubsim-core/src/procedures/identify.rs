@@ -547,55 +547,41 @@ pub fn tire_temperature(
         )
     })?;
     let g = first_order(t, v_mps, tau);
-    match rise_k {
+    // The radius against the temperature rise (measured) or against the filtered speed.
+    let (driver, temperature_gain_k_per_mps): (Vec<f64>, Option<Estimate>) = match rise_k {
         Some(rise) => {
             let (gs, ys): (Vec<f64>, Vec<f64>) = (0..t.len())
                 .filter(|&k| rise[k].is_finite())
                 .map(|k| (g[k], rise[k]))
                 .unzip();
             let ft = least_squares::fit(&[&gs], &ys, "tire temperature")?;
-            let rr: Vec<f64> = idx.iter().map(|&k| rise[k]).collect();
-            let fr = least_squares::fit(&[&ones, &rr], &r, "tire radius")?;
-            Ok(TireTemperatureFit {
-                time_constant_s: tau,
-                radius_cold_m: Estimate {
-                    value: fr.coefficients[0],
-                    std_error: fr.std_errors[0],
-                    points: idx.len(),
-                },
-                radius_gain: Estimate {
-                    value: fr.coefficients[1],
-                    std_error: fr.std_errors[1],
-                    points: idx.len(),
-                },
-                temperature_gain_k_per_mps: Some(Estimate {
+            (
+                idx.iter().map(|&k| rise[k]).collect(),
+                Some(Estimate {
                     value: ft.coefficients[0],
                     std_error: ft.std_errors[0],
                     points: ys.len(),
                 }),
-                rms_residual_m: fr.rms_residual,
-            })
+            )
         }
-        None => {
-            let gs: Vec<f64> = idx.iter().map(|&k| g[k]).collect();
-            let fr = least_squares::fit(&[&ones, &gs], &r, "tire radius")?;
-            Ok(TireTemperatureFit {
-                time_constant_s: tau,
-                radius_cold_m: Estimate {
-                    value: fr.coefficients[0],
-                    std_error: fr.std_errors[0],
-                    points: idx.len(),
-                },
-                radius_gain: Estimate {
-                    value: fr.coefficients[1],
-                    std_error: fr.std_errors[1],
-                    points: idx.len(),
-                },
-                temperature_gain_k_per_mps: None,
-                rms_residual_m: fr.rms_residual,
-            })
-        }
-    }
+        None => (idx.iter().map(|&k| g[k]).collect(), None),
+    };
+    let fr = least_squares::fit(&[&ones, &driver], &r, "tire radius")?;
+    Ok(TireTemperatureFit {
+        time_constant_s: tau,
+        radius_cold_m: Estimate {
+            value: fr.coefficients[0],
+            std_error: fr.std_errors[0],
+            points: idx.len(),
+        },
+        radius_gain: Estimate {
+            value: fr.coefficients[1],
+            std_error: fr.std_errors[1],
+            points: idx.len(),
+        },
+        temperature_gain_k_per_mps,
+        rms_residual_m: fr.rms_residual,
+    })
 }
 
 #[cfg(test)]
