@@ -837,6 +837,77 @@ fn identify_radius_and_gps_from_a_run_log() {
     let r = v["radius_m"].as_f64().expect("r");
     assert!((slope - 34.0).abs() / 34.0 < 0.05, "{slope}");
     assert!((r - 0.3062).abs() / 0.3062 < 2e-3, "{r}");
+    // The front wheel speeds 0.2 s late (as from a CAN bus): the regression finds no traction
+    // signal; with `--delay` moving them back it gives the same as the aligned log.
+    let text = std::fs::read_to_string(&log).expect("log");
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    let header = &rows[0];
+    let cols: Vec<usize> = ["wheel_fl_rpm", "wheel_fr_rpm"]
+        .iter()
+        .map(|c| header.iter().position(|h| h == c).expect("column"))
+        .collect();
+    let mut late = vec![header.join(",")];
+    for k in 1..rows.len() {
+        let mut r = rows[k].clone();
+        for &c in &cols {
+            r[c] = rows[k.saturating_sub(20).max(1)][c].clone();
+        }
+        late.push(r.join(","));
+    }
+    let late_file = tmp("id-late.csv");
+    std::fs::write(&late_file, late.join("\n")).expect("write");
+    let gps_args = |file: &str, extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "identify",
+            "gps",
+            file,
+            "--time",
+            "t_s",
+            "--speed",
+            "v_kmh:km/h",
+            "--wheel-speed",
+            "wheel_fl_rpm:rpm",
+            "--wheel-speed",
+            "wheel_fr_rpm:rpm",
+            "--mass-kg",
+            "1467.4",
+            "--road-load",
+            "50.6,0.3,0.035",
+            "--driven-load-n",
+            "8677",
+            "--load-transfer-n-per-mps2",
+            "306.7",
+            "--json",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let late_path = late_file.to_str().expect("utf8");
+    let with: Vec<String> = gps_args(
+        late_path,
+        &["--delay", "wheel_fl_rpm=0.2", "--delay", "wheel_fr_rpm=0.2"],
+    );
+    let refs: Vec<&str> = with.iter().map(String::as_str).collect();
+    let v2 = json_of(&hubsim(&refs));
+    let slope2 = v2["slip_slope"]["slip_slope"].as_f64().expect("slope");
+    assert!((slope2 - slope).abs() / slope < 0.01, "{slope2} vs {slope}");
+    let without: Vec<String> = gps_args(late_path, &[]);
+    let refs: Vec<&str> = without.iter().map(String::as_str).collect();
+    let out = hubsim(&refs);
+    let worse = !out.status.success()
+        || (json_of(&out)["slip_slope"]["slip_slope"]
+            .as_f64()
+            .unwrap_or(0.0)
+            - 34.0)
+            .abs()
+            > 3.4;
+    assert!(worse, "a 0.2 s delay must spoil the regression");
     // A missing column is named with the columns the file has.
     let e = bad_input(&[
         "identify",

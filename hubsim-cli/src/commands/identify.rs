@@ -59,6 +59,10 @@ pub struct LogArgs {
     /// Tire temperature column (K or °C).
     #[arg(long)]
     pub temperature: Option<String>,
+    /// A column that lags the others, `NAME=SECONDS` (as `hubsim align` finds it): its time
+    /// stamps are moved back by that much before anything is computed; repeatable.
+    #[arg(long = "delay", value_name = "NAME=SECONDS")]
+    pub delays: Vec<String>,
     /// Write plots into this directory.
     #[arg(long, default_value = "out/identify")]
     pub plots: PathBuf,
@@ -133,7 +137,24 @@ fn read(a: &LogArgs, m: &Mapping, min_points: usize) -> Result<Log> {
     if let Some(c) = &m.temperature {
         numeric.push((c.clone(), si("K")));
     }
-    let log = read_log(&a.file, &m.time, &numeric, &[], min_points)?;
+    let mut log = read_log(&a.file, &m.time, &numeric, &[], min_points)?;
+    for d in &a.delays {
+        let (name, seconds) = d
+            .split_once('=')
+            .and_then(|(n, s)| s.trim().parse::<f64>().ok().map(|s| (n.trim(), s)))
+            .filter(|(_, s)| s.is_finite() && s.abs() <= 60.0)
+            .with_context(|| format!("--delay {d}: expected NAME=SECONDS with |SECONDS| ≤ 60"))?;
+        let signal = log
+            .signals
+            .iter_mut()
+            .find(|s| s.name == name)
+            .with_context(|| format!("--delay {d}: `{name}` is not one of the columns used"))?;
+        for t in signal.t.iter_mut() {
+            *t -= seconds;
+        }
+        log.notes
+            .push(format!("`{name}` moved back by {seconds} s (--delay)"));
+    }
     warn_notes(&log);
     Ok(log)
 }
