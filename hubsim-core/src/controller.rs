@@ -53,6 +53,11 @@ use crate::wheel::TransientSlipParams;
 /// torque flange's mode (hundreds of hertz) out of the virtual tire.
 pub const LOW_SPEED_FILTER_S: f64 = 0.002;
 
+/// The virtual wheel is kept within the speed the dyno gains in this time at its acceleration
+/// limit of the measured hub speed \[s\] (anti-windup when the dyno cannot follow; normal
+/// tracking errors are a tenth of it).
+pub const TRACKING_WINDOW_S: f64 = 0.01;
+
 /// What the controller makes the dynos do.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ControllerMode {
@@ -376,6 +381,20 @@ impl Controller {
                     } else {
                         let t_net = torque[i] - out.fx_n[i] * r[i] + rr_torque[i] - damping;
                         s.omega_radps[i] += dt_s * t_net / c.simulated_inertia_kgm2;
+                        // Anti-windup: the virtual wheel stays within what the dyno can catch
+                        // up in TRACKING_WINDOW_S of the measured hub. Beyond its limits the
+                        // stand cannot be the road (that is reported); a virtual wheel
+                        // running away from the real hub would only make the rest of the test
+                        // meaningless and wind the loop up.
+                        if speed[i].is_finite() {
+                            let band = rpm_to_radps(self.dynos[i].max_acceleration_rpm_per_s)
+                                * TRACKING_WINDOW_S;
+                            let clamped = s.omega_radps[i].clamp(speed[i] - band, speed[i] + band);
+                            if clamped != s.omega_radps[i] {
+                                out.limited[i] = true;
+                                s.omega_radps[i] = clamped;
+                            }
+                        }
                     }
                     fx_total += out.fx_n[i];
                 }
@@ -479,8 +498,12 @@ impl Controller {
             let rate = (target - s.setpoint_radps[i]) / dt_s;
             let sp = if rate.abs() > alpha_max {
                 out.limited[i] = true;
+                // The excess is the virtual wheel's own acceleration beyond the limit (what
+                // the test asks of the dyno), not the gap between set-point and target over one
+                // step, which grows without bound once the set-point has fallen behind.
+                let asked = (target - omega_prev[i]) / dt_s;
                 out.excess[i].acceleration_excess_rpm_per_s =
-                    crate::units::radps_to_rpm(rate.abs() - alpha_max);
+                    crate::units::radps_to_rpm((asked.abs() - alpha_max).max(0.0));
                 s.setpoint_radps[i] + alpha_max.copysign(rate) * dt_s
             } else {
                 target

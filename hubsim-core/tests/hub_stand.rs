@@ -139,6 +139,20 @@ fn an_aggressive_launch_the_heavy_dyno_cannot_follow_is_reported() {
             assert!(d <= max_rate, "set-point step {d} rad/s");
         }
     }
+    // Anti-windup: the virtual wheel stays within 10 ms of the dyno's acceleration of the
+    // rotor (8800 rpm/s × 0.01 s = 88 rpm, plus the flange's twist rate), so the excess reported
+    // is the wheel's own demand, not a runaway: about the road wheel's spin-up, (T_shaft −
+    // Fx·r)/J ≈ 3000 rad/s² ≈ 29 000 rpm/s.
+    let track = sigs
+        .iter()
+        .flat_map(|s| (0..4).map(move |i| (s.dyno.target_radps[i] - s.dyno.speed_radps[i]).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(
+        radps_to_rpm(track) < 100.0,
+        "tracking {} rpm",
+        radps_to_rpm(track)
+    );
+    assert!(acc_heavy < 40_000.0, "{acc_heavy}");
     // The light dyno (38 000 rpm/s) follows what the heavy one cannot.
     assert!(acc_light < acc_heavy || (acc_light == 0.0 && torque_light < torque_heavy));
 }
