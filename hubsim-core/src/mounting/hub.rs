@@ -13,17 +13,19 @@
 //! ```
 //!
 //! The flange is measured (approximately Gaussian noise of a set standard deviation, then a
-//! first-order filter) and the measurement goes to the controller model, which integrates the virtual wheel
-//! with the inertia the real hub does not have, `J_sim = J_wheel − J_hub` (the hub's own inertia
-//! is real and upstream of the flange: counted once), the tire, the vehicle and the road load,
-//! and returns a speed set-point and a torque feed-forward per dyno. The drive's speed
-//! controller follows them. The controller uses the measurement of the end of the previous step
-//! (one step of delay, as on a real stand).
+//! first-order filter) and the measurement goes to the controller model, which integrates the
+//! virtual wheel with the inertia the real hub does not have, `J_sim = J_wheel − J_hub` (the
+//! hub's own inertia is real and upstream of the flange: counted once), the tire, the vehicle and
+//! the road load, and returns a speed set-point and a torque feed-forward per dyno. The drive's
+//! speed controller follows them. The controller uses the measurement of the end of the
+//! previous step (one step of delay, as on a real stand); the feed-forward is led by the drive's
+//! lag and that step (`lag_compensation`), and near standstill the drive applies the virtual
+//! tire's reaction instead (the low-speed band, [`crate::controller`]).
 //!
 //! The flange mode is stiff (`√(k_f·(1/J_hub + 1/J_rotor))`, 2.77 krad/s for the defaults with
 //! the light dyno), so the hub–flange–rotor part is integrated in sub-steps (semi-implicit Euler,
-//! `ω·dt_sub ≤ 1, half the stability bound of 2`) within the plant step; the shaft torque is held over the step, as every
-//! coupling force of the mountings is.
+//! `ω·dt_sub ≤ 1`, half the stability bound of 2) within the plant step; the shaft torque is held
+//! over the step, as every coupling force of the mountings is.
 //!
 //! Assumed defaults (typical, not from a data sheet; the scenario can set each): `J_hub`
 //! 0.15 kg·m² (hub, brake disc, adapter plate), `k_f` 1 MN·m/rad for flange and adapter
