@@ -45,23 +45,17 @@ fn simulated_coastdown_matches_the_analytic_times() {
     }
 }
 
-#[test]
-fn road_mounting_coastdown_matches_the_analytic_times() {
-    // The same coast-down with wheels, tires and driveline in neutral: the road load is split
-    // between the tires' rolling resistance and the body, and the rotating parts add their
-    // inertia; with the physical rotating mass the exact D1/D2 times hold to 0.5 %.
-    use hubsim_core::mounting::vehicle::MountedVehicle;
-    use hubsim_core::procedures::coastdown::simulate_road_coastdown;
-    use hubsim_core::surface::{CornerSurfaces, Surface};
-    let road = MountedVehicle::reference().expect("valid");
-    let m_eff = road.vehicle.test_mass_kg + road.rotating_mass_in_neutral_kg();
-    let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
-    let (rows, _) = simulate_road_coastdown(&road, &surfaces, 130.0, m_eff, 1e-3);
-    assert_eq!(rows.len(), 12);
+/// Asserts every interval time within 0.5 % of the exact D1/D2 time and returns the worst
+/// relative difference.
+fn worst_against_exact(
+    rows: &[hubsim_core::procedures::coastdown::CoastdownRow],
+    road_load: &hubsim_core::vehicle::RoadLoad,
+    m_eff: f64,
+) -> f64 {
     let mut worst: f64 = 0.0;
-    for row in &rows {
+    for row in rows {
         let exact = analytic_interval_s(
-            &road.vehicle.road_load,
+            road_load,
             m_eff,
             (row.speed_kmh + DELTA_V_KMH) / 3.6,
             (row.speed_kmh - DELTA_V_KMH) / 3.6,
@@ -76,6 +70,23 @@ fn road_mounting_coastdown_matches_the_analytic_times() {
             exact
         );
     }
+    worst
+}
+
+#[test]
+fn road_mounting_coastdown_matches_the_analytic_times() {
+    // The same coast-down with wheels, tires and driveline in neutral: the road load is split
+    // between the tires' rolling resistance and the body, and the rotating parts add their
+    // inertia; with the physical rotating mass the exact D1/D2 times hold to 0.5 %.
+    use hubsim_core::mounting::vehicle::MountedVehicle;
+    use hubsim_core::procedures::coastdown::simulate_road_coastdown;
+    use hubsim_core::surface::{CornerSurfaces, Surface};
+    let road = MountedVehicle::reference().expect("valid");
+    let m_eff = road.vehicle.test_mass_kg + road.rotating_mass_in_neutral_kg();
+    let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
+    let (rows, _) = simulate_road_coastdown(&road, &surfaces, 130.0, m_eff, 1e-3);
+    assert_eq!(rows.len(), 12);
+    let worst = worst_against_exact(&rows, &road.vehicle.road_load, m_eff);
     eprintln!("road mounting coast-down: worst relative difference to the exact times {worst:e}");
 }
 
@@ -98,24 +109,7 @@ fn roller_with_calculated_set_load_coasts_down_like_the_road() {
     let surfaces = CornerSurfaces::uniform(Surface::constant(0.85));
     let (rows, _) = simulate_road_coastdown(&on_roller, &surfaces, 130.0, m_eff, 1e-3);
     assert_eq!(rows.len(), 12);
-    let mut worst: f64 = 0.0;
-    for row in &rows {
-        let exact = analytic_interval_s(
-            &road.vehicle.road_load,
-            m_eff,
-            (row.speed_kmh + DELTA_V_KMH) / 3.6,
-            (row.speed_kmh - DELTA_V_KMH) / 3.6,
-        );
-        let rel = (row.dt_s - exact).abs() / exact;
-        worst = worst.max(rel);
-        assert!(
-            rel < 0.005,
-            "{} km/h: {} s vs exact {} s",
-            row.speed_kmh,
-            row.dt_s,
-            exact
-        );
-    }
+    let worst = worst_against_exact(&rows, &road.vehicle.road_load, m_eff);
     eprintln!("roller coast-down: worst relative difference to the road's exact times {worst:e}");
     // Without the set load's correction (set = target) the drum's rolling resistance is counted
     // twice and the times are visibly shorter.

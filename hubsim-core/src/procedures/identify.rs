@@ -67,15 +67,24 @@ pub fn block_std_error(
     Some((var / k).sqrt())
 }
 
-/// Central-difference derivative of `x(t)` after a centred moving average over `window`
-/// samples (odd, ≥ 1); the first and last `window/2 + 1` samples are NaN.
-pub fn smoothed_derivative(t: &[f64], x: &[f64], window: usize) -> Vec<f64> {
+/// Centred moving average over `window` samples (odd, ≥ 1); the first and last `window/2`
+/// samples are NaN.
+pub fn moving_average(x: &[f64], window: usize) -> Vec<f64> {
     let n = x.len();
     let h = window / 2;
     let mut s = vec![f64::NAN; n];
     for k in h..n.saturating_sub(h) {
         s[k] = x[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
     }
+    s
+}
+
+/// Central-difference derivative of `x(t)` after a centred moving average over `window`
+/// samples (odd, ≥ 1); the first and last `window/2 + 1` samples are NaN.
+pub fn smoothed_derivative(t: &[f64], x: &[f64], window: usize) -> Vec<f64> {
+    let n = x.len();
+    let h = window / 2;
+    let s = moving_average(x, window);
     let mut d = vec![f64::NAN; n];
     for k in (h + 1)..n.saturating_sub(h + 1) {
         d[k] = (s[k + 1] - s[k - 1]) / (t[k + 1] - t[k - 1]);
@@ -220,12 +229,8 @@ pub fn wheel_inertia(
 ) -> Result<(Estimate, LinearFit, Vec<f64>)> {
     let alpha = smoothed_derivative(t, omega_radps, window);
     // The torque smoothed over the same window, so that both sides see the same filter.
-    let h = window / 2;
     let n = torque_nm.len();
-    let mut tq = vec![f64::NAN; n];
-    for k in h..n.saturating_sub(h) {
-        tq[k] = torque_nm[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
-    }
+    let tq = moving_average(torque_nm, window);
     let keep: Vec<usize> = (0..n)
         .filter(|&k| alpha[k].is_finite() && tq[k].is_finite() && omega_radps[k].is_finite())
         .collect();
@@ -337,14 +342,9 @@ pub fn gps_regression(
     window: usize,
 ) -> Result<GpsRegression> {
     let a = smoothed_derivative(t, v_mps, window);
-    let h = window / 2;
     let n = v_mps.len();
-    let mut ns = vec![f64::NAN; n];
-    let mut vs = vec![f64::NAN; n];
-    for k in h..n.saturating_sub(h) {
-        ns[k] = n_rps[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
-        vs[k] = v_mps[k - h..=k + h].iter().sum::<f64>() / (2 * h + 1) as f64;
-    }
+    let ns = moving_average(n_rps, window);
+    let vs = moving_average(v_mps, window);
     let (mut x, mut y) = (Vec::new(), Vec::new());
     for k in 0..n {
         if !(a[k].is_finite() && ns[k].is_finite() && vs[k] > v_min_mps) {
