@@ -4,6 +4,7 @@
 
 use serde::Deserialize;
 
+use super::kernels;
 use super::{clamp, fz_of, mu_of, InputLimits, LongitudinalTire, TireInput, MU_SCALE_MIN};
 use crate::error::{check_range, Error, Result};
 
@@ -121,7 +122,8 @@ impl BurckhardtTire {
     /// Friction coefficient μ(κ) for κ ≥ 0 (D10).
     #[inline]
     fn mu(&self, slip_abs: f64) -> f64 {
-        self.c1 * (1.0 - (-self.c2 * slip_abs).exp()) - self.c3 * slip_abs
+        self.c1 * (1.0 - kernels::exp::<{ kernels::PORTABLE_FUSED }>(-self.c2 * slip_abs))
+            - self.c3 * slip_abs
     }
 }
 

@@ -6,6 +6,7 @@
 
 use serde::Deserialize;
 
+use super::kernels;
 use super::shape::{magic_formula, magic_formula_slope};
 use super::{clamp, fz_of, mu_of, InputLimits, LongitudinalTire, TireInput, MU_SCALE_MIN};
 use crate::error::{check_finite, check_range, Error, Result};
@@ -142,15 +143,25 @@ impl MagicTire {
     }
 }
 
-impl LongitudinalTire for MagicTire {
-    #[inline]
-    fn fx_n(&self, input: &TireInput) -> f64 {
+impl MagicTire {
+    /// `Fx` \[N\] of D8 with the inline kernels in the form `FUSED` ([`super::kernels`]);
+    /// [`LongitudinalTire::fx_n`] is the portable form.
+    #[inline(always)]
+    pub(crate) fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
         let mu = mu_of(input);
         let x = clamp(input.slip, -1.0, 1.0) + self.sh;
-        fz_of(input) * (magic_formula(x, self.b / mu, self.c, self.d * mu, self.e) + mu * self.sv)
+        let shape = magic_formula::<FUSED>(x, self.b / mu, self.c, self.d * mu, self.e);
+        fz_of(input) * (shape + mu * self.sv)
+    }
+}
+
+impl LongitudinalTire for MagicTire {
+    #[inline]
+    fn fx_n(&self, input: &TireInput) -> f64 {
+        self.fx_n_with::<{ kernels::PORTABLE_FUSED }>(input)
     }
 
     fn slip_stiffness_n(&self, input: &TireInput) -> f64 {

@@ -19,6 +19,7 @@
 //! the force grows in proportion to load. Missing range keys default to κ ±1.5, α ±π/2,
 //! γ ±π/2, `FZMAX = 3·FNOMIN`, pressure unlimited.
 
+use super::kernels;
 use super::shape::{magic_formula, magic_formula_slope};
 use super::tir::TirFile;
 use super::{
@@ -125,6 +126,39 @@ pub struct MfTire {
     // Reciprocals, so that the step multiplies instead of dividing.
     inv_fz0_scaled: f64,
     inv_nompres: f64,
+    folded: Folded,
+}
+
+/// Products of coefficients and scaling factors that stay the same while running, formed once
+/// so that each evaluation multiplies fewer numbers (the same equations; the same values to
+/// rounding).
+#[derive(Debug, Clone, PartialEq)]
+struct Folded {
+    /// 4.E11: `pCx1·λCx`.
+    cx: f64,
+    /// 4.E17: `pHx1·λHx`, `pHx2·λHx`.
+    shx: [f64; 2],
+    /// 4.E13: `pDx1·λμx`, `pDx2·λμx`.
+    mux: [f64; 2],
+    /// 4.E14: `pEx1·λEx`, `pEx2·λEx`, `pEx3·λEx`.
+    ex: [f64; 3],
+    /// 4.E14: `1 − pEx4` for κx > 0 and `1 + pEx4` for κx < 0.
+    ex_sign: [f64; 2],
+    /// 4.E15: `pKx1·λKx`, `pKx2·λKx`.
+    kx: [f64; 2],
+    /// 4.E18: `pVx1·λVx`, `pVx2·λVx`.
+    svx: [f64; 2],
+    /// The pressure factors of 4.E15 and 4.E13 at the tire's own pressure.
+    pressure: PressureFactors,
+}
+
+/// The inflation-pressure factors at one pressure (MF 6.x; both 1 for MF 5.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PressureFactors {
+    /// 4.E15: `1 + pPx1·dpi + pPx2·dpi²`.
+    kx: f64,
+    /// 4.E13: `1 + pPx3·dpi + pPx4·dpi²`.
+    mux: f64,
 }
 
 const SCALING: &str = "SCALING_COEFFICIENTS";
@@ -252,7 +286,7 @@ impl MfTire {
             nompres_pa,
         };
 
-        let tire = MfTire {
+        let mut tire = MfTire {
             version,
             fnomin_n,
             unloaded_radius_m,
@@ -313,8 +347,19 @@ impl MfTire {
             } else {
                 0.0
             },
+            folded: Folded {
+                cx: pcx1 * lcx,
+                shx: [phx1 * lhx, phx2 * lhx],
+                mux: [pdx1 * lmux, pdx2 * lmux],
+                ex: [pex1 * lex, pex2 * lex, pex3 * lex],
+                ex_sign: [1.0 - pex4, 1.0 + pex4],
+                kx: [pkx1 * lkx, pkx2 * lkx],
+                svx: [pvx1 * lvx, pvx2 * lvx],
+                pressure: PressureFactors { kx: 1.0, mux: 1.0 },
+            },
         };
         tire.validate(tir)?;
+        tire.folded.pressure = tire.pressure_factors(None);
         Ok(tire)
     }
 
@@ -425,10 +470,17 @@ impl MfTire {
         &self.qsy
     }
 
-    /// Pure-slip coefficients at load `fz_n`: returns `(Bx, Cx, Dx, Ex(+), Ex(−), SHx, SVx)`,
-    /// where Ex(±) is 4.E14 for κx > 0 and κx < 0.
-    #[inline]
-    fn pure_coefficients(&self, fz_n: f64, camber_rad: f64, dpi: f64, mu: f64) -> PureCoefficients {
+    /// Pure-slip coefficients at load `fz_n` (4.E11–4.E18) from the folded products;
+    /// `FUSED` selects the form of the inline `exp` ([`super::kernels`]).
+    #[inline(always)]
+    fn pure_coefficients<const FUSED: bool>(
+        &self,
+        fz_n: f64,
+        camber_rad: f64,
+        pressure: PressureFactors,
+        mu: f64,
+    ) -> PureCoefficients {
+        let f = &self.folded;
         // 4.E1, 4.E2a: dfz = (Fz − Fz0')/Fz0' with Fz0' = λFz0·FNOMIN.
         let dfz = fz_n * self.inv_fz0_scaled - 1.0;
         // 4.E7 (no speed term) and 4.E8.
@@ -438,52 +490,46 @@ impl MfTire {
         } else {
             lmux_star
         };
-        let gamma_x = camber_rad * self.lgax;
-        // 4.E17
-        let shx = (self.phx1 + self.phx2 * dfz) * self.lhx;
-        // 4.E11
-        let cx = self.pcx1 * self.lcx;
-        // 4.E13
-        let mux = (self.pdx1 + self.pdx2 * dfz)
-            * (1.0 + self.ppx3 * dpi + self.ppx4 * dpi * dpi)
-            * (1.0 - self.pdx3 * gamma_x * gamma_x)
-            * lmux_star;
+        // 4.E13: the camber factor 1 − pDx3·γx² is 1 at zero camber.
+        let camber = if camber_rad == 0.0 {
+            1.0
+        } else {
+            let gamma_x = camber_rad * self.lgax;
+            1.0 - self.pdx3 * gamma_x * gamma_x
+        };
+        let mux = (f.mux[0] + f.mux[1] * dfz) * pressure.mux * camber * mu;
         // 4.E12 (ζ1 = 1)
         let dx = mux * fz_n;
         // 4.E14 without the sign term, which depends on κx.
-        let ex_base = (self.pex1 + self.pex2 * dfz + self.pex3 * dfz * dfz) * self.lex;
-        // 4.E15
-        let kxk = fz_n
-            * (self.pkx1 + self.pkx2 * dfz)
-            * (self.pkx3 * dfz).exp()
-            * (1.0 + self.ppx1 * dpi + self.ppx2 * dpi * dpi)
-            * self.lkx;
-        // 4.E16
-        let bx = kxk / (cx * dx + EPS_X);
-        // 4.E18 (ζ1 = 1)
-        let svx = fz_n * (self.pvx1 + self.pvx2 * dfz) * self.lvx * lmux_prime;
+        let ex_base = f.ex[0] + dfz * (f.ex[1] + f.ex[2] * dfz);
+        // 4.E15 and 4.E16: Bx = Kxκ/(Cx·Dx + εx). The exponential is the slowest factor, so it
+        // multiplies last and the division runs beside it.
+        let kxk_over_cxdx = fz_n * (f.kx[0] + f.kx[1] * dfz) * pressure.kx / (f.cx * dx + EPS_X);
+        let bx = kxk_over_cxdx * kernels::exp::<FUSED>(self.pkx3 * dfz);
         PureCoefficients {
             dfz,
             bx,
-            cx,
+            cx: f.cx,
             dx,
             ex_base,
-            shx,
-            svx,
+            // 4.E17
+            shx: f.shx[0] + f.shx[1] * dfz,
+            // 4.E18 (ζ1 = 1)
+            svx: fz_n * (f.svx[0] + f.svx[1] * dfz) * lmux_prime,
         }
     }
 
     /// Ex of 4.E14 for the sign of κx, capped at 1.
-    #[inline]
+    #[inline(always)]
     fn curvature(&self, ex_base: f64, kappa_x: f64) -> f64 {
-        let sign = if kappa_x > 0.0 {
-            1.0
+        let sign_factor = if kappa_x > 0.0 {
+            self.folded.ex_sign[0]
         } else if kappa_x < 0.0 {
-            -1.0
+            self.folded.ex_sign[1]
         } else {
-            0.0
+            1.0
         };
-        (ex_base * (1.0 - self.pex4 * sign)).min(1.0)
+        (ex_base * sign_factor).min(1.0)
     }
 
     /// The combined-slip weighting Gxα (4.E51–4.E57); 1 without the coefficients or at α = 0.
@@ -512,24 +558,32 @@ impl MfTire {
         weight(alpha_s) / weight(shxa)
     }
 
-    /// Inputs clamped to the file's ranges: `(κ, α, γ, dpi)`.
-    #[inline]
-    fn clamped(&self, input: &TireInput) -> (f64, f64, f64, f64) {
+    /// Inputs clamped to the file's ranges: `(κ, α, γ)`.
+    #[inline(always)]
+    fn clamped(&self, input: &TireInput) -> (f64, f64, f64) {
         let kappa = clamp(input.slip, self.kpumin, self.kpumax);
         let alpha = clamp(input.alpha_rad, self.alpmin, self.alpmax);
         let gamma = clamp(input.camber_rad, self.cammin, self.cammax);
-        let dpi = if self.version.has_pressure() {
-            let p = clamp(
-                input.pressure_pa.unwrap_or(self.inflpres_pa),
-                self.presmin_pa,
-                self.presmax_pa,
-            );
-            // 4.E2b: dpi = (p − p0)/p0
-            p * self.inv_nompres - 1.0
-        } else {
-            0.0
+        (kappa, alpha, gamma)
+    }
+
+    /// The pressure factors at `pressure_pa` clamped to the file's range, or at the tire's own
+    /// pressure for `None` (4.E2b, 4.E13, 4.E15).
+    #[inline(always)]
+    fn pressure_factors(&self, pressure_pa: Option<f64>) -> PressureFactors {
+        if !self.version.has_pressure() {
+            return PressureFactors { kx: 1.0, mux: 1.0 };
+        }
+        let Some(p) = pressure_pa else {
+            return self.folded.pressure;
         };
-        (kappa, alpha, gamma, dpi)
+        let p = clamp(p, self.presmin_pa, self.presmax_pa);
+        // 4.E2b: dpi = (p − p0)/p0
+        let dpi = p * self.inv_nompres - 1.0;
+        PressureFactors {
+            kx: 1.0 + self.ppx1 * dpi + self.ppx2 * dpi * dpi,
+            mux: 1.0 + self.ppx3 * dpi + self.ppx4 * dpi * dpi,
+        }
     }
 }
 
@@ -543,19 +597,22 @@ struct PureCoefficients {
     svx: f64,
 }
 
-impl LongitudinalTire for MfTire {
-    #[inline]
-    fn fx_n(&self, input: &TireInput) -> f64 {
+impl MfTire {
+    /// `Fx` \[N\] (4.E9, 4.E50) with the inline kernels in the form `FUSED`
+    /// ([`super::kernels`]); [`LongitudinalTire::fx_n`] is the portable form.
+    #[inline(always)]
+    pub(crate) fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
-        let (kappa, alpha, gamma, dpi) = self.clamped(input);
+        let (kappa, alpha, gamma) = self.clamped(input);
+        let pressure = self.pressure_factors(input.pressure_pa);
         with_load_cap(fz_of(input), self.fzmax_n, |fz_n| {
-            let k = self.pure_coefficients(fz_n, gamma, dpi, mu_of(input));
+            let k = self.pure_coefficients::<FUSED>(fz_n, gamma, pressure, mu_of(input));
             // 4.E10
             let kappa_x = kappa + k.shx;
             // 4.E9
-            let fx0 = magic_formula(
+            let fx0 = magic_formula::<FUSED>(
                 kappa_x,
                 k.bx,
                 k.cx,
@@ -566,15 +623,28 @@ impl LongitudinalTire for MfTire {
             self.gxa(kappa, alpha, gamma, k.dfz) * fx0
         })
     }
+}
+
+impl LongitudinalTire for MfTire {
+    #[inline]
+    fn fx_n(&self, input: &TireInput) -> f64 {
+        self.fx_n_with::<{ kernels::PORTABLE_FUSED }>(input)
+    }
 
     fn slip_stiffness_n(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
-        let (_, alpha, gamma, dpi) = self.clamped(input);
+        let (_, alpha, gamma) = self.clamped(input);
+        let pressure = self.pressure_factors(input.pressure_pa);
         // d(Gxα·Fx0)/dκ at κ = 0 = Gxα·dFx0/dκ, since ∂Gxα/∂κ ∝ d cos(atan(rBx2·κ))/dκ = 0 there.
         with_load_cap(fz_of(input), self.fzmax_n, |fz_n| {
-            let k = self.pure_coefficients(fz_n, gamma, dpi, mu_of(input));
+            let k = self.pure_coefficients::<{ kernels::PORTABLE_FUSED }>(
+                fz_n,
+                gamma,
+                pressure,
+                mu_of(input),
+            );
             let slope =
                 magic_formula_slope(k.shx, k.bx, k.cx, k.dx, self.curvature(k.ex_base, k.shx));
             self.gxa(0.0, alpha, gamma, k.dfz) * slope

@@ -18,6 +18,16 @@
 //! `μ_n ≤` [`MU_SCALE_MAX`] (below [`MU_SCALE_MIN`] there is no force) and the load to [`FZ_LIMIT_N`] (both reported by
 //! [`InputLimits::check`]).
 //!
+//! ## Evaluation speed
+//! The Magic Formula models (Pacejka '89, constants, MF 5.2/6.x) and Burckhardt evaluate
+//! `atan`, `sin` and `exp` with inline polynomial kernels (within 4 units in the last place of
+//! the standard library, checked by the tests) instead of library calls, and MF folds its
+//! coefficient products once when it is built. Through [`Tire`], on x86-64 processors with
+//! fused multiply–add (detected at run time) the kernels use it; the results then differ
+//! from the portable form by a few units in the last place, far below any physical meaning.
+//! The README's performance table gives the ns per evaluation (`cargo bench --bench
+//! tire_models`).
+//!
 //! ## Out-of-range inputs
 //! Each model has a documented valid range ([`InputLimits`]): slip beyond it is clamped to the
 //! bound; loads above the model's maximum are extrapolated in proportion to load from the
@@ -25,6 +35,7 @@
 //! inputs were clamped, so that nothing is clamped without a trace.
 
 mod burckhardt;
+mod kernels;
 mod linear;
 mod magic;
 pub mod mf;
@@ -275,18 +286,44 @@ impl Tire {
     }
 }
 
-impl LongitudinalTire for Tire {
-    #[inline]
-    fn fx_n(&self, input: &TireInput) -> f64 {
+impl Tire {
+    /// `Fx` \[N\] with the Magic Formula models' inline kernels in the form `FUSED`
+    /// ([`kernels`]).
+    #[inline(always)]
+    fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         match self {
             Tire::Linear(t) => t.fx_n(input),
             Tire::Stand(t) => t.fx_n(input),
-            Tire::Pacejka89(t) => t.fx_n(input),
-            Tire::Magic(t) => t.fx_n(input),
-            Tire::Mf(t) => t.fx_n(input),
+            Tire::Pacejka89(t) => t.fx_n_with::<FUSED>(input),
+            Tire::Magic(t) => t.fx_n_with::<FUSED>(input),
+            Tire::Mf(t) => t.fx_n_with::<FUSED>(input),
             Tire::Burckhardt(t) => t.fx_n(input),
             Tire::Table(t) => t.fx_n(input),
         }
+    }
+
+    /// [`Tire::fx_n_with`] compiled for processors with fused multiply–add.
+    ///
+    /// # Safety
+    /// The processor must have FMA ([`kernels::has_fma`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    unsafe fn fx_n_fused(&self, input: &TireInput) -> f64 {
+        self.fx_n_with::<true>(input)
+    }
+}
+
+impl LongitudinalTire for Tire {
+    /// The model's force. On x86-64 processors with fused multiply–add the Magic Formula
+    /// models use it (module docs, "Evaluation speed").
+    #[inline]
+    fn fx_n(&self, input: &TireInput) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if !kernels::PORTABLE_FUSED && kernels::has_fma() {
+            // SAFETY: `has_fma` has just found FMA on this processor.
+            return unsafe { self.fx_n_fused(input) };
+        }
+        self.fx_n_with::<{ kernels::PORTABLE_FUSED }>(input)
     }
 
     fn slip_stiffness_n(&self, input: &TireInput) -> f64 {
@@ -310,11 +347,13 @@ impl LongitudinalTire for Tire {
 /// `fx_at(min(Fz, Fz_max))` and scales it by `Fz/Fz_max` when `Fz > Fz_max`.
 #[inline]
 pub(crate) fn with_load_cap(fz_n: f64, fz_max_n: f64, fx_at: impl Fn(f64) -> f64) -> f64 {
-    if fz_n > fz_max_n {
-        fx_at(fz_max_n) * (fz_n / fz_max_n)
+    // One call site, so that the model's evaluation is inlined here.
+    let (fz_eval_n, scale) = if fz_n > fz_max_n {
+        (fz_max_n, fz_n / fz_max_n)
     } else {
-        fx_at(fz_n)
-    }
+        (fz_n, 1.0)
+    };
+    fx_at(fz_eval_n) * scale
 }
 
 /// The normal load of `input`, limited to [`FZ_LIMIT_N`] (module docs).

@@ -5,6 +5,7 @@
 
 use serde::Deserialize;
 
+use super::kernels;
 use super::shape::{magic_formula, magic_formula_slope};
 use super::{
     clamp, fz_of, mu_of, with_load_cap, Capabilities, InputLimits, LongitudinalTire, TireInput,
@@ -137,13 +138,14 @@ impl Pacejka89Tire {
         &self.params
     }
 
-    /// D7 at load `fz_kn` \[kN\] and surface scale `mu` (scales D, and so the peak; BCD is kept).
-    #[inline]
-    fn coefficients(&self, fz_kn: f64, mu: f64) -> Coefficients {
+    /// D7 at load `fz_kn` \[kN\] and surface scale `mu` (scales D, and so the peak; BCD is kept);
+    /// `FUSED` selects the form of the inline `exp` ([`super::kernels`]).
+    #[inline(always)]
+    fn coefficients<const FUSED: bool>(&self, fz_kn: f64, mu: f64) -> Coefficients {
         let p = &self.params;
         let c = p.b0;
         let d = mu * (p.b1 * fz_kn + p.b2) * fz_kn;
-        let bcd = (p.b3 * fz_kn * fz_kn + p.b4 * fz_kn) * (-p.b5 * fz_kn).exp();
+        let bcd = (p.b3 * fz_kn * fz_kn + p.b4 * fz_kn) * kernels::exp::<FUSED>(-p.b5 * fz_kn);
         Coefficients {
             b: bcd / (c * d + 1e-9),
             c,
@@ -168,18 +170,27 @@ impl Pacejka89Tire {
     }
 }
 
-impl LongitudinalTire for Pacejka89Tire {
-    #[inline]
-    fn fx_n(&self, input: &TireInput) -> f64 {
+impl Pacejka89Tire {
+    /// `Fx` \[N\] of D7 with the inline kernels in the form `FUSED` ([`super::kernels`]);
+    /// [`LongitudinalTire::fx_n`] is the portable form.
+    #[inline(always)]
+    pub(crate) fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
         let slip_pct = 100.0 * clamp(input.slip, -1.0, 1.0);
         with_load_cap(fz_of(input) / 1000.0, self.fz_max_kn, |fz_kn| {
-            let k = self.coefficients(fz_kn, mu_of(input));
+            let k = self.coefficients::<FUSED>(fz_kn, mu_of(input));
             let x = slip_pct + k.sh;
-            magic_formula(x, k.b, k.c, k.d, self.curvature(k.e_base, x)) + k.sv
+            magic_formula::<FUSED>(x, k.b, k.c, k.d, self.curvature(k.e_base, x)) + k.sv
         })
+    }
+}
+
+impl LongitudinalTire for Pacejka89Tire {
+    #[inline]
+    fn fx_n(&self, input: &TireInput) -> f64 {
+        self.fx_n_with::<{ kernels::PORTABLE_FUSED }>(input)
     }
 
     fn slip_stiffness_n(&self, input: &TireInput) -> f64 {
@@ -188,7 +199,7 @@ impl LongitudinalTire for Pacejka89Tire {
         }
         // dFx/dκ = 100 · dFx/dX at X = Sh (κ = 0).
         with_load_cap(fz_of(input) / 1000.0, self.fz_max_kn, |fz_kn| {
-            let k = self.coefficients(fz_kn, mu_of(input));
+            let k = self.coefficients::<{ kernels::PORTABLE_FUSED }>(fz_kn, mu_of(input));
             100.0 * magic_formula_slope(k.sh, k.b, k.c, k.d, self.curvature(k.e_base, k.sh))
         })
     }

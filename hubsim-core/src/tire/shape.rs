@@ -1,12 +1,16 @@
 //! Curve shapes shared by several models: the Magic Formula sine–arctangent shape (D7, D8, D9)
 //! and the smooth saturation of the linear and stand models (D5, D6).
 
+use super::kernels;
+
 /// The Magic Formula shape `y(x) = D·sin(C·atan(B·x − E·(B·x − atan(B·x))))`
-/// (Pacejka 2012, eq. 4.49; D7, D8, 4.E9).
-#[inline]
-pub(crate) fn magic_formula(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
+/// (Pacejka 2012, eq. 4.49; D7, D8, 4.E9), with the inline kernels (`FUSED`: see
+/// [`kernels`]).
+#[inline(always)]
+pub(crate) fn magic_formula<const FUSED: bool>(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
     let bx = b * x;
-    d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
+    let phi = bx - e * (bx - kernels::atan::<FUSED>(bx));
+    d * kernels::sin::<FUSED>(c * kernels::atan::<FUSED>(phi))
 }
 
 /// Derivative `dy/dx` of [`magic_formula`], by the chain rule:
@@ -49,7 +53,7 @@ mod tests {
         // B = 10, C = 1.9, D = 1, E = 0.97 (D8 dry tarmac), x = 0.05:
         // Bx = 0.5, atan(0.5) = 0.463647609, φ = 0.5 − 0.97·(0.5 − 0.463647609) = 0.464738179,
         // atan φ = 0.434974, C·atan φ = 0.826450, sin = 0.735619 (hand calculation).
-        let y = magic_formula(0.05, 10.0, 1.9, 1.0, 0.97);
+        let y = magic_formula::<false>(0.05, 10.0, 1.9, 1.0, 0.97);
         assert_relative_eq!(y, 0.735_619, max_relative = 1e-6);
     }
 
@@ -72,8 +76,8 @@ mod tests {
     fn magic_formula_slope_matches_central_difference() {
         for &x in &[-0.3, -0.05, 0.0, 0.02, 0.1, 0.7] {
             let h = 1e-6;
-            let numeric = (magic_formula(x + h, 12.0, 2.3, 0.82, 1.0)
-                - magic_formula(x - h, 12.0, 2.3, 0.82, 1.0))
+            let numeric = (magic_formula::<false>(x + h, 12.0, 2.3, 0.82, 1.0)
+                - magic_formula::<false>(x - h, 12.0, 2.3, 0.82, 1.0))
                 / (2.0 * h);
             let analytic = magic_formula_slope(x, 12.0, 2.3, 0.82, 1.0);
             assert!(

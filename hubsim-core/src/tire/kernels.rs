@@ -1,0 +1,333 @@
+//! Inline `atan`, `sin` and `exp` for the tire models (D7–D10), accurate to a few units in the
+//! last place and free of library calls, so that one tire evaluation is a straight run of
+//! arithmetic that the processor can overlap with the next one.
+//!
+//! Each is a polynomial after an exact range reduction:
+//! * `atan(x)`: for `a = |x|` above tan(3π/8), `atan(a) = π/2 + atan(−1/a)`; between tan(π/8)
+//!   and tan(3π/8), `atan(a) = π/4 + atan((a − 1)/(a + 1))` (the reduction of Cephes'
+//!   `atan.c`); so `atan(s) = s + s·t·P(t)`, `t = s²`, is needed only on `|s| ≤ tan(π/8)`,
+//!   with `P` of degree 9;
+//! * `sin(y)`: `y = q·π + r`, `|r| ≤ π/2` (Cody–Waite, π in two parts), `sin(y) = (−1)^q·sin(r)`,
+//!   `sin(r) = r + r·u·Q(u)`, `u = r²`, with `Q` of degree 7;
+//! * `exp(x)`: `x = k·ln 2 + r`, `|r| ≤ ln 2/2` (ln 2 in two parts), `exp(x) = 2^k·exp(r)`,
+//!   `exp(r) = 1 + r + r²·R(r)` with `R` of degree 9.
+//!
+//! The coefficients are Chebyshev fits made with `mpmath.chebyfit` at 50 digits by
+//! `tools/fit_kernels.py`, of `(atan(√t) − √t)/t^1.5` on `[0, tan²(π/8)]` (fit error 1.5e-16
+//! relative to atan), `(sin(√u) − √u)/u^1.5` on `[0, π²/4]` (1.3e-18 absolute on sin) and
+//! `(exp(r) − 1 − r)/r²` on `[−ln 2/2, ln 2/2]` (1.3e-17 on exp). The tests compare each
+//! function with the standard library over dense grids (see there for the bounds). Outside
+//! the range its reduction is exact for (`|y| > 8π`, `|x| > 700`, non-finite), `sin` and `exp`
+//! call the standard library.
+//!
+//! Polynomials are evaluated by Estrin's scheme (pairs, then pairs of pairs), which shortens
+//! the chain of dependent operations against Horner's rule. Every kernel takes the const
+//! parameter `FUSED`: `true` evaluates each `a·b + c` as one fused multiply–add (one rounding,
+//! one instruction), for code compiled with the `fma` target feature; `false` as a product and
+//! a sum. [`Tire`](super::Tire) picks the fused form where the processor has FMA
+//! ([`has_fma`]). The two forms differ by at most a few units in the last place.
+
+use std::f64::consts::{FRAC_1_PI, FRAC_PI_2, FRAC_PI_4, LOG2_E};
+
+/// `P(t)` of the module docs, coefficients of t⁰ … t⁹.
+const ATAN_COEFFS: [f64; 10] = [
+    -0.3333333333333325,
+    0.19999999999898407,
+    -0.1428571426609662,
+    0.11111109636534361,
+    -0.09090852557176049,
+    0.0769105515839315,
+    -0.06649613695291669,
+    0.05736332165907643,
+    -0.04483334622272886,
+    0.02275052699336167,
+];
+
+/// `Q(u)` of the module docs, coefficients of u⁰ … u⁷.
+const SIN_COEFFS: [f64; 8] = [
+    -0.16666666666666666,
+    0.008333333333333316,
+    -0.00019841269841254974,
+    2.7557319219163234e-06,
+    -2.5052107616996182e-08,
+    1.6058977312464087e-10,
+    -7.643970296798572e-13,
+    2.7314447669863995e-15,
+];
+
+/// `R(r)` of the module docs, coefficients of r⁰ … r⁹.
+const EXP_COEFFS: [f64; 10] = [
+    0.5000000000000001,
+    0.16666666666666669,
+    0.041666666666624164,
+    0.008333333333330065,
+    0.0013888888917196727,
+    0.0001984126986304124,
+    2.4801521322355136e-05,
+    2.7557268479429126e-06,
+    2.76200758864332e-07,
+    2.5100376199876036e-08,
+];
+
+/// 1.5·2⁵²: adding it to `|z| < 2⁵¹` rounds `z` to the nearest integer (ties to even), which
+/// then sits in the low bits of the sum's representation.
+const ROUNDING_SHIFTER: f64 = 6_755_399_441_055_744.0;
+
+/// tan(π/8) and tan(3π/8): the bounds of the three reduction intervals of [`atan`].
+const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
+const TAN_3PI_8: f64 = 2.414_213_562_373_095;
+/// π/2 and π/4 less their nearest doubles: added after the polynomial for the last bit.
+const FRAC_PI_2_LO: f64 = 6.123_233_995_736_766e-17;
+const FRAC_PI_4_LO: f64 = 3.061_616_997_868_383e-17;
+
+/// The double nearest π; it ends in three zero bits, so `q·PI_HI` is exact for `|q| ≤ 8`.
+const PI_HI: f64 = std::f64::consts::PI;
+/// π − `PI_HI`.
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+/// Largest `|y|` that [`sin`] reduces itself (`|q| ≤ 8`).
+const SIN_REDUCED_MAX: f64 = 8.0 * PI_HI;
+
+/// ln 2 rounded to 32 significant bits, so that `k·LN2_HI` is exact for `|k| < 2²¹`.
+const LN2_HI: f64 = 0.693_147_180_369_123_8;
+/// ln 2 − `LN2_HI`.
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+/// Largest `|x|` that [`exp`] reduces itself (2^k stays a normal double).
+const EXP_REDUCED_MAX: f64 = 700.0;
+
+/// The form the models' own [`fx_n`](super::LongitudinalTire::fx_n) uses: fused where the
+/// build already targets FMA (or the architecture always has it), else separate.
+pub(crate) const PORTABLE_FUSED: bool =
+    cfg!(target_feature = "fma") || cfg!(target_arch = "aarch64");
+
+/// True if this processor has fused multiply–add (detected once, then cached by `std`).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn has_fma() -> bool {
+    std::arch::is_x86_feature_detected!("fma")
+}
+
+/// `a·b + c`, fused if `FUSED`.
+#[inline(always)]
+fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// Arc tangent \[rad\]; NaN gives NaN, ±∞ gives ±π/2.
+#[inline(always)]
+pub(crate) fn atan<const FUSED: bool>(x: f64) -> f64 {
+    let a = x.abs();
+    // atan(a) = offset + atan(s) with |s| ≤ tan(π/8).
+    let (s, offset, offset_lo) = if a > TAN_3PI_8 {
+        (-1.0 / a, FRAC_PI_2, FRAC_PI_2_LO)
+    } else if a > TAN_PI_8 {
+        ((a - 1.0) / (a + 1.0), FRAC_PI_4, FRAC_PI_4_LO)
+    } else {
+        (a, 0.0, 0.0)
+    };
+    let t = s * s;
+    let tail = mul_add::<FUSED>(s * t, estrin::<FUSED, 10>(t, &ATAN_COEFFS), offset_lo);
+    (offset + (s + tail)).copysign(x)
+}
+
+/// Sine of `y` \[rad\]; NaN and ±∞ give NaN.
+#[inline(always)]
+pub(crate) fn sin<const FUSED: bool>(y: f64) -> f64 {
+    // (NaN fails the comparison and takes this branch too.)
+    if y.is_nan() || y.abs() > SIN_REDUCED_MAX {
+        return y.sin();
+    }
+    // Nearest multiple of π, |q| ≤ 8; the parity of q is the lowest bit of `shifted`.
+    let shifted = mul_add::<FUSED>(y, FRAC_1_PI, ROUNDING_SHIFTER);
+    let q_f = shifted - ROUNDING_SHIFTER;
+    let r = mul_add::<FUSED>(-q_f, PI_LO, mul_add::<FUSED>(-q_f, PI_HI, y));
+    let u = r * r;
+    let s = mul_add::<FUSED>(r * u, estrin::<FUSED, 8>(u, &SIN_COEFFS), r);
+    // (−1)^q: the parity bit moved to the sign bit.
+    f64::from_bits(s.to_bits() ^ (shifted.to_bits() << 63))
+}
+
+/// `e^x`; NaN gives NaN, and outside `|x| ≤ 700` the standard library answers (0, ∞, huge).
+#[inline(always)]
+pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
+    // (NaN takes this branch too.)
+    if x.is_nan() || x.abs() > EXP_REDUCED_MAX {
+        return x.exp();
+    }
+    // Nearest integer k to x/ln 2, |k| ≤ 1010, also held in the low bits of `shifted`.
+    let shifted = mul_add::<FUSED>(x, LOG2_E, ROUNDING_SHIFTER);
+    let k_f = shifted - ROUNDING_SHIFTER;
+    let r = mul_add::<FUSED>(-k_f, LN2_LO, mul_add::<FUSED>(-k_f, LN2_HI, x));
+    let exp_r = 1.0 + mul_add::<FUSED>(r * r, estrin::<FUSED, 10>(r, &EXP_COEFFS), r);
+    // 2^k from its exponent bits: the low 12 bits of `shifted`'s representation hold k modulo
+    // 2¹², and k + 1023 is in 13 ..= 2033, the exponent of a normal double.
+    let two_k = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
+    exp_r * two_k
+}
+
+/// `c₀ + c₁·t + … + c_{N−1}·t^{N−1}` by Estrin's scheme: pairs `c_i + c_{i+1}·t`, then pairs
+/// of pairs with `t²`, and so on, for `N ≤ 16`.
+#[inline(always)]
+fn estrin<const FUSED: bool, const N: usize>(t: f64, c: &[f64; N]) -> f64 {
+    // Level 0: the pairs (an odd last coefficient stands alone).
+    let mut level = [0.0; 8];
+    let mut len = N.div_ceil(2);
+    for (i, slot) in level.iter_mut().enumerate().take(len) {
+        *slot = if 2 * i + 1 < N {
+            mul_add::<FUSED>(c[2 * i + 1], t, c[2 * i])
+        } else {
+            c[2 * i]
+        };
+    }
+    // Each further level halves the count with the next power t², t⁴, t⁸.
+    let mut power = t * t;
+    while len > 1 {
+        let half = len.div_ceil(2);
+        for i in 0..half {
+            level[i] = if 2 * i + 1 < len {
+                mul_add::<FUSED>(level[2 * i + 1], power, level[2 * i])
+            } else {
+                level[2 * i]
+            };
+        }
+        len = half;
+        power *= power;
+    }
+    level[0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n + 1` points spread evenly over `[lo, hi]`.
+    fn grid(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = f64> {
+        (0..=n).map(move |i| lo + (hi - lo) * i as f64 / n as f64)
+    }
+
+    /// Distance in units in the last place between two finite doubles of the same sign.
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a == b {
+            return 0;
+        }
+        assert!(a.signum() == b.signum(), "{a} and {b} differ in sign");
+        a.abs().to_bits().abs_diff(b.abs().to_bits())
+    }
+
+    /// Largest ulp distance of `fast` from `reference` over `xs`, and where.
+    fn worst_ulps(
+        xs: impl Iterator<Item = f64>,
+        fast: fn(f64) -> f64,
+        reference: fn(f64) -> f64,
+    ) -> (u64, f64) {
+        xs.map(|x| (ulps(fast(x), reference(x)), x))
+            .fold((0, 0.0), |w, c| if c.0 > w.0 { c } else { w })
+    }
+
+    type Kernel = fn(f64) -> f64;
+
+    /// Runs `check` on the separate form, and on the fused one where the processor has FMA.
+    fn both_forms(check: impl Fn(bool)) {
+        check(false);
+        #[cfg(target_arch = "x86_64")]
+        if has_fma() {
+            check(true);
+        }
+    }
+
+    /// The bound of the module docs: a few units in the last place of the standard library,
+    /// which is itself within one of the exact value.
+    const MAX_ULPS: u64 = 4;
+
+    #[test]
+    fn atan_matches_std_to_a_few_ulp() {
+        both_forms(|fused| {
+            let f: Kernel = if fused { atan::<true> } else { atan::<false> };
+            // Over the MF range, densely around the reduction bounds, near 0 and far out.
+            for (lo, hi, n) in [
+                (-3.0, 3.0, 600_000),
+                (-1e-3, 1e-3, 100_000),
+                (-1e4, 1e4, 200_000),
+                (0.4142, 0.4143, 10_000),
+                (2.4142, 2.4143, 10_000),
+            ] {
+                let (worst, at) = worst_ulps(grid(lo, hi, n), f, f64::atan);
+                assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
+            }
+        });
+        assert_eq!(atan::<false>(f64::INFINITY), FRAC_PI_2);
+        assert_eq!(atan::<false>(f64::NEG_INFINITY), -FRAC_PI_2);
+        assert!(atan::<false>(f64::NAN).is_nan());
+        assert_eq!(atan::<false>(0.0), 0.0);
+        assert_eq!(atan::<false>(1e-300), 1e-300);
+        assert_eq!(atan::<false>(1e300), FRAC_PI_2);
+    }
+
+    #[test]
+    fn sin_matches_std_to_a_few_ulp() {
+        both_forms(|fused| {
+            let f: Kernel = if fused { sin::<true> } else { sin::<false> };
+            // Relative over the MF range 0 < |y| < π (C·atan φ with C < 2).
+            for (lo, hi) in [(1e-6, PI_HI - 1e-4), (1e-4 - PI_HI, -1e-6)] {
+                let (worst, at) = worst_ulps(grid(lo, hi, 300_000), f, f64::sin);
+                assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
+            }
+            // Absolute out to 8π, where sin crosses zero at every multiple of π.
+            let worst = grid(-8.0 * PI_HI, 8.0 * PI_HI, 1_000_000)
+                .map(|y| (f(y) - y.sin()).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 4.0 * f64::EPSILON, "fused = {fused}: {worst:e}");
+        });
+        assert_eq!(sin::<false>(100.0), 100.0_f64.sin());
+        assert!(sin::<false>(f64::INFINITY).is_nan());
+        assert!(sin::<false>(f64::NAN).is_nan());
+        assert_eq!(sin::<false>(0.0), 0.0);
+    }
+
+    #[test]
+    fn exp_matches_std_to_a_few_ulp() {
+        both_forms(|fused| {
+            let f: Kernel = if fused { exp::<true> } else { exp::<false> };
+            for (lo, hi) in [(-5.0, 5.0), (-700.0, 700.0)] {
+                let (worst, at) = worst_ulps(grid(lo, hi, 500_000), f, f64::exp);
+                assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
+            }
+        });
+        assert_eq!(exp::<false>(0.0), 1.0);
+        assert_eq!(exp::<false>(-1000.0), 0.0);
+        assert_eq!(exp::<false>(1000.0), f64::INFINITY);
+        assert!(exp::<false>(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn estrin_equals_horner_on_exact_values() {
+        // Small integers: every product and sum is exact, so both schemes agree bit for bit.
+        let c = [1.0, -2.0, 3.0, 4.0, -5.0, 6.0, 7.0, -8.0, 9.0, 10.0, 11.0];
+        for t in [-2.0, -1.0, 0.0, 0.5, 1.0, 3.0] {
+            let horner = c.iter().rev().fold(0.0, |acc, &ci| acc * t + ci);
+            assert_eq!(estrin::<false, 11>(t, &c), horner, "t = {t}");
+            assert_eq!(estrin::<true, 11>(t, &c), horner, "t = {t}");
+        }
+    }
+
+    #[test]
+    #[ignore = "prints the worst errors for the module docs"]
+    fn print_worst_errors() {
+        both_forms(|fused| {
+            let (a, b, c): (Kernel, Kernel, Kernel) = if fused {
+                (atan::<true>, sin::<true>, exp::<true>)
+            } else {
+                (atan::<false>, sin::<false>, exp::<false>)
+            };
+            println!(
+                "fused = {fused}: atan {:?}, sin {:?}, exp {:?}",
+                worst_ulps(grid(-1e4, 1e4, 2_000_000), a, f64::atan),
+                worst_ulps(grid(1e-6, PI_HI - 1e-4, 2_000_000), b, f64::sin),
+                worst_ulps(grid(-700.0, 700.0, 2_000_000), c, f64::exp)
+            );
+        });
+    }
+}

@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Fits the polynomial coefficients of hubsim-core/src/tire/kernels.rs and prints them as Rust.
+
+    pip install mpmath && python3 tools/fit_kernels.py
+
+Each function is fitted after its range reduction (see the module docs of kernels.rs) with
+mpmath.chebyfit at 50 significant digits; the coefficients are then rounded to the nearest
+double and printed in their shortest round-trip form, lowest power first. The printed
+"fit error" is chebyfit's bound on the polynomial, scaled to the error it causes in the function.
+"""
+
+import mpmath as mp
+
+mp.mp.dps = 50
+
+
+def atan_p(t):
+    """P(t) = (atan(s) - s)/(s t), s = sqrt(t)."""
+    if t == 0:
+        return mp.mpf(-1) / 3
+    s = mp.sqrt(t)
+    return (mp.atan(s) - s) / (s * t)
+
+
+def sin_q(u):
+    """Q(u) = (sin(r) - r)/(r u), r = sqrt(u)."""
+    if u == 0:
+        return mp.mpf(-1) / 6
+    r = mp.sqrt(u)
+    return (mp.sin(r) - r) / (r * u)
+
+
+def exp_r(r):
+    """R(r) = (exp(r) - 1 - r)/r^2."""
+    if r == 0:
+        return mp.mpf(1) / 2
+    return (mp.exp(r) - 1 - r) / (r * r)
+
+
+def emit(name, f, interval, n, scale, what):
+    poly, err = mp.chebyfit(f, interval, n, error=True)
+    print(f"// {what}: fit error {mp.nstr(err * scale, 3)}")
+    print(f"const {name}: [f64; {n}] = [")
+    for c in reversed(poly):  # chebyfit gives the highest power first
+        print(f"    {float(c)!r},")
+    print("];")
+
+
+tan2 = mp.tan(mp.pi / 8) ** 2
+# atan(s) = s + s t P(t): an error e in P moves atan by s^3 e, at most tan^2(pi/8) e relative.
+emit("ATAN_COEFFS", atan_p, [0, tan2], 10, tan2, "relative, atan on |s| <= tan(pi/8)")
+half_pi_sq = (mp.pi / 2) ** 2
+emit("SIN_COEFFS", sin_q, [0, half_pi_sq], 8, (mp.pi / 2) ** 3, "absolute, sin on |r| <= pi/2")
+h = mp.log(2) / 2
+# The upper bound is nudged by 1e-7 of h: chebyfit on the exactly symmetric interval loses the
+# even-degree fits to a cancellation.
+emit("EXP_COEFFS", exp_r, [-h, h * (1 + mp.mpf("1e-7"))], 10, h * h, "absolute, exp(r) on |r| <= ln2/2")
+
+print(f"// TAN_PI_8 = {float(mp.tan(mp.pi / 8))!r}, TAN_3PI_8 = {float(mp.tan(3 * mp.pi / 8))!r}")
+print(f"// FRAC_PI_2_LO = {float(mp.pi / 2 - mp.mpf(float(mp.pi / 2)))!r}")
+print(f"// FRAC_PI_4_LO = {float(mp.pi / 4 - mp.mpf(float(mp.pi / 4)))!r}")
+print(f"// PI_LO = {float(mp.pi - mp.mpf(float(mp.pi)))!r}")
+ln2_hi = mp.mpf(float(mp.log(2)))
+# Keep 32 significant bits of ln 2, so that k * LN2_HI is exact for |k| < 2^21.
+ln2_hi = mp.floor(ln2_hi * 2**32) / 2**32
+print(f"// LN2_HI = {float(ln2_hi)!r}, LN2_LO = {float(mp.log(2) - ln2_hi)!r}")
