@@ -51,10 +51,14 @@ tan2 = mp.tan(mp.pi / 8) ** 2
 emit("ATAN_COEFFS", atan_p, [0, tan2], 10, tan2, "relative, atan on |s| <= tan(pi/8)")
 half_pi_sq = (mp.pi / 2) ** 2
 emit("SIN_COEFFS", sin_q, [0, half_pi_sq], 8, (mp.pi / 2) ** 3, "absolute, sin on |r| <= pi/2")
-h = mp.log(2) / 2
+h = mp.log(2) / (2 * 64)
 # The upper bound is nudged by 1e-7 of h: chebyfit on the exactly symmetric interval loses the
 # even-degree fits to a cancellation.
-emit("EXP_COEFFS", exp_r, [-h, h * (1 + mp.mpf("1e-7"))], 10, h * h, "absolute, exp(r) on |r| <= ln2/2")
+emit("EXP_COEFFS", exp_r, [-h, h * (1 + mp.mpf("1e-7"))], 4, h * h, "absolute, exp(r) on |r| <= ln2/128")
+print("const EXP_TABLE: [f64; 64] = [")
+for j in range(64):
+    print(f"    {float(mp.mpf(2) ** (mp.mpf(j) / 64))!r},")
+print("];")
 
 print(f"// TAN_PI_8 = {float(mp.tan(mp.pi / 8))!r}, TAN_3PI_8 = {float(mp.tan(3 * mp.pi / 8))!r}")
 print(f"// FRAC_PI_2_LO = {float(mp.pi / 2 - mp.mpf(float(mp.pi / 2)))!r}")

@@ -1,7 +1,9 @@
 //! ns per evaluation of every tire model (`cargo bench -p hubsim-core --bench tire_models`).
 //!
 //! Each benchmark evaluates `Fx` at a slip that changes from call to call (so that nothing is
-//! constant-folded), at 4000 N on dry asphalt (μ_n = 0.85).
+//! constant-folded), at 4000 N on dry asphalt (μ_n = 0.85). Samples are 10 000 evaluations
+//! each: divan's own choice of sample size sometimes fell to one evaluation per sample, and then
+//! reported the clock's ~70 ns overhead as the model's time.
 
 use hubsim_core::tire::tir::TirFile;
 use hubsim_core::tire::{
@@ -36,12 +38,12 @@ fn run(bencher: divan::Bencher, tire: Tire, alpha_rad: f64) {
     });
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn linear(b: divan::Bencher) {
     run(b, Tire::Linear(LinearTire::reference()), 0.0);
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn stand(b: divan::Bencher) {
     let p = StandParams {
         gradient_n_per_slip: 136_000.0,
@@ -51,13 +53,13 @@ fn stand(b: divan::Bencher) {
     run(b, Tire::Stand(p.build().expect("ok")), 0.0);
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn pacejka89(b: divan::Bencher) {
     let p = Pacejka89Params::mxv8();
     run(b, Tire::Pacejka89(p.build().expect("ok")), 0.0);
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn magic_formula_constants(b: divan::Bencher) {
     run(
         b,
@@ -70,22 +72,22 @@ fn magic_formula_constants(b: divan::Bencher) {
     );
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn mf52_pure_sedan(b: divan::Bencher) {
     run(b, mf("sedan_pac2002.tir"), 0.0);
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn mf61_pure(b: divan::Bencher) {
     run(b, mf("hubsim_example_mf61_205_60R15.tir"), 0.0);
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn mf61_combined(b: divan::Bencher) {
     run(b, mf("hubsim_example_mf61_205_60R15.tir"), 0.05);
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn burckhardt(b: divan::Bencher) {
     run(
         b,
@@ -98,7 +100,7 @@ fn burckhardt(b: divan::Bencher) {
     );
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn table_41x5(b: divan::Bencher) {
     let src = BurckhardtParams::from_set(BurckhardtSet::DryAsphalt)
         .build()
@@ -120,7 +122,7 @@ fn table_41x5(b: divan::Bencher) {
 
 /// Four corners per step, as the stand evaluates them: four independent MF 6.1 evaluations per
 /// iteration (divide the reported time by 4 for ns per evaluation).
-#[divan::bench]
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn mf61_pure_four_corners(bencher: divan::Bencher) {
     let tire = mf("hubsim_example_mf61_205_60R15.tir");
     let mut slip = -0.2;

@@ -5,17 +5,18 @@
 //! Each is a polynomial after an exact range reduction:
 //! * `atan(x)`: for `a = |x|` above tan(3π/8), `atan(a) = π/2 + atan(−1/a)`; between tan(π/8)
 //!   and tan(3π/8), `atan(a) = π/4 + atan((a − 1)/(a + 1))` (the reduction of Cephes'
-//!   `atan.c`); so `atan(s) = s + s·t·P(t)`, `t = s²`, is needed only on `|s| ≤ tan(π/8)`,
-//!   with `P` of degree 9;
+//!   `atan.c`; odd in x); so `atan(s) = s + s·t·P(t)`, `t = s²`, is needed only on
+//!   `|s| ≤ tan(π/8)`, with `P` of degree 9;
 //! * `sin(y)`: `y = q·π + r`, `|r| ≤ π/2` (Cody–Waite, π in two parts), `sin(y) = (−1)^q·sin(r)`,
 //!   `sin(r) = r + r·u·Q(u)`, `u = r²`, with `Q` of degree 7;
-//! * `exp(x)`: `x = k·ln 2 + r`, `|r| ≤ ln 2/2` (ln 2 in two parts), `exp(x) = 2^k·exp(r)`,
-//!   `exp(r) = 1 + r + r²·R(r)` with `R` of degree 9.
+//! * `exp(x)`: `x = (k/64)·ln 2 + r`, `|r| ≤ ln 2/128` (ln 2 in two parts),
+//!   `exp(x) = 2^(k/64)·exp(r)` with `2^(k/64)` from a table of 64 entries and the exponent
+//!   bits, `exp(r) = 1 + r + r²·R(r)` with `R` of degree 3.
 //!
 //! The coefficients are Chebyshev fits made with `mpmath.chebyfit` at 50 digits by
 //! `tools/fit_kernels.py`, of `(atan(√t) − √t)/t^1.5` on `[0, tan²(π/8)]` (fit error 1.5e-16
 //! relative to atan), `(sin(√u) − √u)/u^1.5` on `[0, π²/4]` (1.3e-18 absolute on sin) and
-//! `(exp(r) − 1 − r)/r²` on `[−ln 2/2, ln 2/2]` (1.3e-17 on exp). The tests compare each
+//! `(exp(r) − 1 − r)/r²` on `[−ln 2/128, ln 2/128]` (4.4e-18 on exp). The tests compare each
 //! function with the standard library over dense grids (see there for the bounds). Outside
 //! the range its reduction is exact for (`|y| > 8π`, `|x| > 700`, non-finite), `sin` and `exp`
 //! call the standard library.
@@ -55,18 +56,80 @@ const SIN_COEFFS: [f64; 8] = [
     2.7314447669863995e-15,
 ];
 
-/// `R(r)` of the module docs, coefficients of r⁰ … r⁹.
-const EXP_COEFFS: [f64; 10] = [
-    0.5000000000000001,
-    0.16666666666666669,
-    0.041666666666624164,
-    0.008333333333330065,
-    0.0013888888917196727,
-    0.0001984126986304124,
-    2.4801521322355136e-05,
-    2.7557268479429126e-06,
-    2.76200758864332e-07,
-    2.5100376199876036e-08,
+/// `R(r)` of the module docs, coefficients of r⁰ … r³.
+const EXP_COEFFS: [f64; 4] = [
+    0.49999999999985073,
+    0.1666666666666453,
+    0.04166670739519604,
+    0.008333339153198305,
+];
+
+/// `2^(j/64)` for j = 0 … 63, each the double nearest the exact value.
+const EXP_TABLE: [f64; 64] = [
+    1.0,
+    1.0108892860517005,
+    1.0218971486541166,
+    1.0330248790212284,
+    1.0442737824274138,
+    1.0556451783605572,
+    1.0671404006768237,
+    1.0787607977571199,
+    1.0905077326652577,
+    1.102382583307841,
+    1.1143867425958924,
+    1.1265216186082418,
+    1.1387886347566916,
+    1.1511892299529827,
+    1.1637248587775775,
+    1.1763969916502812,
+    1.189207115002721,
+    1.202156731452703,
+    1.215247359980469,
+    1.22848053610687,
+    1.241857812073484,
+    1.255380757024691,
+    1.2690509571917332,
+    1.2828700160787783,
+    1.2968395546510096,
+    1.3109612115247644,
+    1.3252366431597413,
+    1.339667524053303,
+    1.3542555469368927,
+    1.3690024229745905,
+    1.383909881963832,
+    1.3989796725383112,
+    1.4142135623730951,
+    1.42961333839197,
+    1.4451808069770467,
+    1.460917794180647,
+    1.4768261459394993,
+    1.4929077282912648,
+    1.5091644275934228,
+    1.5255981507445384,
+    1.5422108254079407,
+    1.559004400237837,
+    1.5759808451078865,
+    1.593142151342267,
+    1.6104903319492543,
+    1.6280274218573478,
+    1.645755478153965,
+    1.6636765803267364,
+    1.681792830507429,
+    1.7001063537185235,
+    1.718619298122478,
+    1.7373338352737062,
+    1.7562521603732995,
+    1.7753764925265212,
+    1.7947090750031072,
+    1.8142521755003989,
+    1.8340080864093424,
+    1.8539791250833855,
+    1.8741676341103,
+    1.8945759815869656,
+    1.9152065613971474,
+    1.9360617934922943,
+    1.9571441241754002,
+    1.978456026387951,
 ];
 
 /// 1.5·2⁵²: adding it to `|z| < 2⁵¹` rounds `z` to the nearest integer (ties to even), which
@@ -87,7 +150,7 @@ const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
 /// Largest `|y|` that [`sin`] reduces itself (`|q| ≤ 8`).
 const SIN_REDUCED_MAX: f64 = 8.0 * PI_HI;
 
-/// ln 2 rounded to 32 significant bits, so that `k·LN2_HI` is exact for `|k| < 2²¹`.
+/// ln 2 rounded to 32 significant bits, so that `k·LN2_HI/64` is exact for `|k| < 2²¹`.
 const LN2_HI: f64 = 0.693_147_180_369_123_8;
 /// ln 2 − `LN2_HI`.
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
@@ -108,7 +171,7 @@ pub(crate) fn has_fma() -> bool {
 
 /// `a·b + c`, fused if `FUSED`.
 #[inline(always)]
-fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+pub(crate) fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FUSED {
         a.mul_add(b, c)
     } else {
@@ -120,28 +183,42 @@ fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
 #[inline(always)]
 pub(crate) fn atan<const FUSED: bool>(x: f64) -> f64 {
     let a = x.abs();
-    // atan(a) = offset + atan(s) with |s| ≤ tan(π/8).
+    // atan(x) = offset + atan(s) with |s| ≤ tan(π/8), the signs of x carried by s and the
+    // offsets (for x < 0: −π/2 + atan(−1/x), and −π/4 + atan((x + 1)/(1 − x))).
     let (s, offset, offset_lo) = if a > TAN_3PI_8 {
-        (-1.0 / a, FRAC_PI_2, FRAC_PI_2_LO)
+        (-1.0 / x, FRAC_PI_2.copysign(x), FRAC_PI_2_LO.copysign(x))
     } else if a > TAN_PI_8 {
-        ((a - 1.0) / (a + 1.0), FRAC_PI_4, FRAC_PI_4_LO)
+        (
+            (x - 1.0_f64.copysign(x)) / (1.0 + a),
+            FRAC_PI_4.copysign(x),
+            FRAC_PI_4_LO.copysign(x),
+        )
     } else {
-        (a, 0.0, 0.0)
+        (x, 0.0, 0.0)
     };
     let t = s * s;
     let tail = mul_add::<FUSED>(s * t, estrin::<FUSED, 10>(t, &ATAN_COEFFS), offset_lo);
-    (offset + (s + tail)).copysign(x)
+    // offset + s is ready while the polynomial still runs.
+    (offset + s) + tail
 }
 
 /// Sine of `y` \[rad\]; NaN and ±∞ give NaN.
+#[cfg(test)]
+fn sin<const FUSED: bool>(y: f64) -> f64 {
+    sin_of_product::<FUSED>(1.0, y)
+}
+
+/// `sin(c·θ)`: the product enters the range reduction as `θ·(c/π)`, so that the reduction
+/// does not wait for `c·θ` (the Magic Formula's `sin(C·atan φ)`).
 #[inline(always)]
-pub(crate) fn sin<const FUSED: bool>(y: f64) -> f64 {
+pub(crate) fn sin_of_product<const FUSED: bool>(c: f64, theta: f64) -> f64 {
+    let y = c * theta;
     // (NaN fails the comparison and takes this branch too.)
     if y.is_nan() || y.abs() > SIN_REDUCED_MAX {
         return y.sin();
     }
     // Nearest multiple of π, |q| ≤ 8; the parity of q is the lowest bit of `shifted`.
-    let shifted = mul_add::<FUSED>(y, FRAC_1_PI, ROUNDING_SHIFTER);
+    let shifted = mul_add::<FUSED>(theta, c * FRAC_1_PI, ROUNDING_SHIFTER);
     let q_f = shifted - ROUNDING_SHIFTER;
     let r = mul_add::<FUSED>(-q_f, PI_LO, mul_add::<FUSED>(-q_f, PI_HI, y));
     let u = r * r;
@@ -157,15 +234,22 @@ pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
     if x.is_nan() || x.abs() > EXP_REDUCED_MAX {
         return x.exp();
     }
-    // Nearest integer k to x/ln 2, |k| ≤ 1010, also held in the low bits of `shifted`.
-    let shifted = mul_add::<FUSED>(x, LOG2_E, ROUNDING_SHIFTER);
+    // Nearest integer k to 64·x/ln 2, |k| ≤ 64 640, also held in the low bits of `shifted`.
+    let shifted = mul_add::<FUSED>(x, 64.0 * LOG2_E, ROUNDING_SHIFTER);
     let k_f = shifted - ROUNDING_SHIFTER;
-    let r = mul_add::<FUSED>(-k_f, LN2_LO, mul_add::<FUSED>(-k_f, LN2_HI, x));
-    let exp_r = 1.0 + mul_add::<FUSED>(r * r, estrin::<FUSED, 10>(r, &EXP_COEFFS), r);
-    // 2^k from its exponent bits: the low 12 bits of `shifted`'s representation hold k modulo
-    // 2¹², and k + 1023 is in 13 ..= 2033, the exponent of a normal double.
-    let two_k = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
-    exp_r * two_k
+    let r = mul_add::<FUSED>(
+        -k_f,
+        LN2_LO / 64.0,
+        mul_add::<FUSED>(-k_f, LN2_HI / 64.0, x),
+    );
+    // k = 64·m + j with 0 ≤ j < 64: 2^(k/64) = 2^m·2^(j/64), the table's entry with m added
+    // to its exponent (1023 + m stays within 13 ..= 2033, a normal double).
+    let k = shifted.to_bits().wrapping_sub(ROUNDING_SHIFTER.to_bits()) as i64;
+    let j = (k & 63) as usize;
+    let m = k >> 6;
+    let scale = f64::from_bits(EXP_TABLE[j].to_bits().wrapping_add((m as u64) << 52));
+    let exp_r_minus_1 = mul_add::<FUSED>(r * r, estrin::<FUSED, 4>(r, &EXP_COEFFS), r);
+    mul_add::<FUSED>(scale, exp_r_minus_1, scale)
 }
 
 /// `c₀ + c₁·t + … + c_{N−1}·t^{N−1}` by Estrin's scheme: pairs `c_i + c_{i+1}·t`, then pairs
@@ -281,6 +365,14 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(worst < 4.0 * f64::EPSILON, "fused = {fused}: {worst:e}");
         });
+        // With a factor: sin(C·θ) for the Magic Formula's C (1.9, 2.3 of D8; 1.6411 of the
+        // bundled MF 6.1 file) over θ = atan φ ∈ (−π/2, π/2).
+        for c in [1.6411, 1.9, 2.3] {
+            let worst = grid(-FRAC_PI_2, FRAC_PI_2, 200_000)
+                .map(|theta| (sin_of_product::<false>(c, theta) - (c * theta).sin()).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 4.0 * f64::EPSILON, "C = {c}: {worst:e}");
+        }
         assert_eq!(sin::<false>(100.0), 100.0_f64.sin());
         assert!(sin::<false>(f64::INFINITY).is_nan());
         assert!(sin::<false>(f64::NAN).is_nan());

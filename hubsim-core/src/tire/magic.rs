@@ -152,9 +152,12 @@ impl MagicTire {
             return 0.0;
         }
         let mu = mu_of(input);
+        let fz_n = fz_of(input);
         let x = clamp(input.slip, -1.0, 1.0) + self.sh;
-        let shape = magic_formula::<FUSED>(x, self.b / mu, self.c, self.d * mu, self.e);
-        fz_of(input) * (shape + mu * self.sv)
+        // Fz·(D·μ·sin(…) + μ·Sv) with B/μ: the surface keeps B·C·D (module docs of super).
+        let bx = x * (self.b / mu);
+        let fz_mu = fz_n * mu;
+        magic_formula::<FUSED>(bx, self.c, fz_mu * self.d, self.e, fz_mu * self.sv)
     }
 }
 

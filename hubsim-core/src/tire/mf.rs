@@ -148,6 +148,8 @@ struct Folded {
     kx: [f64; 2],
     /// 4.E18: `pVx1·λVx`, `pVx2·λVx`.
     svx: [f64; 2],
+    /// 4.E15: `pKx3/Fz0'`, so that `pKx3·dfz = Fz·pKx3/Fz0' − pKx3`.
+    pkx3_over_fz0: f64,
     /// The pressure factors of 4.E15 and 4.E13 at the tire's own pressure.
     pressure: PressureFactors,
 }
@@ -355,6 +357,7 @@ impl MfTire {
                 ex_sign: [1.0 - pex4, 1.0 + pex4],
                 kx: [pkx1 * lkx, pkx2 * lkx],
                 svx: [pvx1 * lvx, pvx2 * lvx],
+                pkx3_over_fz0: pkx3 / (fnomin_n * lfzo),
                 pressure: PressureFactors { kx: 1.0, mux: 1.0 },
             },
         };
@@ -482,7 +485,7 @@ impl MfTire {
     ) -> PureCoefficients {
         let f = &self.folded;
         // 4.E1, 4.E2a: dfz = (Fz − Fz0')/Fz0' with Fz0' = λFz0·FNOMIN.
-        let dfz = fz_n * self.inv_fz0_scaled - 1.0;
+        let dfz = kernels::mul_add::<FUSED>(fz_n, self.inv_fz0_scaled, -1.0);
         // 4.E7 (no speed term) and 4.E8.
         let lmux_star = self.lmux * mu;
         let lmux_prime = if self.version.has_pressure() {
@@ -497,18 +500,22 @@ impl MfTire {
             let gamma_x = camber_rad * self.lgax;
             1.0 - self.pdx3 * gamma_x * gamma_x
         };
-        let mux = (f.mux[0] + f.mux[1] * dfz) * pressure.mux * camber * mu;
+        // (The factors that do not depend on the load multiply first, beside dfz.)
+        let mux = kernels::mul_add::<FUSED>(f.mux[1], dfz, f.mux[0]) * (pressure.mux * camber * mu);
         // 4.E12 (ζ1 = 1)
         let dx = mux * fz_n;
         // 4.E14 without the sign term, which depends on κx.
         let ex_base = f.ex[0] + dfz * (f.ex[1] + f.ex[2] * dfz);
-        // 4.E15 and 4.E16: Bx = Kxκ/(Cx·Dx + εx). The exponential is the slowest factor, so it
-        // multiplies last and the division runs beside it.
-        let kxk_over_cxdx = fz_n * (f.kx[0] + f.kx[1] * dfz) * pressure.kx / (f.cx * dx + EPS_X);
-        let bx = kxk_over_cxdx * kernels::exp::<FUSED>(self.pkx3 * dfz);
+        // 4.E15 and 4.E16: Bx = Kxκ/(Cx·Dx + εx), kept in two factors: the exponential of
+        // 4.E15 is the slowest, so it multiplies last and the division runs beside it.
+        // pKx3·dfz = Fz·pKx3/Fz0' − pKx3, one multiply–add from the load.
+        let exp_arg = kernels::mul_add::<FUSED>(fz_n, f.pkx3_over_fz0, -self.pkx3);
         PureCoefficients {
             dfz,
-            bx,
+            kxk_over_cxdx_exp_free: kernels::mul_add::<FUSED>(f.kx[1], dfz, f.kx[0])
+                * (fz_n * pressure.kx)
+                / kernels::mul_add::<FUSED>(f.cx, dx, EPS_X),
+            kxk_exp: kernels::exp::<FUSED>(exp_arg),
             cx: f.cx,
             dx,
             ex_base,
@@ -589,12 +596,22 @@ impl MfTire {
 
 struct PureCoefficients {
     dfz: f64,
-    bx: f64,
+    /// Bx (4.E16) without the factor `exp(pKx3·dfz)` of 4.E15.
+    kxk_over_cxdx_exp_free: f64,
+    /// `exp(pKx3·dfz)` of 4.E15.
+    kxk_exp: f64,
     cx: f64,
     dx: f64,
     ex_base: f64,
     shx: f64,
     svx: f64,
+}
+
+impl PureCoefficients {
+    /// Bx of 4.E16.
+    fn bx(&self) -> f64 {
+        self.kxk_over_cxdx_exp_free * self.kxk_exp
+    }
 }
 
 impl MfTire {
@@ -607,21 +624,27 @@ impl MfTire {
         }
         let (kappa, alpha, gamma) = self.clamped(input);
         let pressure = self.pressure_factors(input.pressure_pa);
-        with_load_cap(fz_of(input), self.fzmax_n, |fz_n| {
-            let k = self.pure_coefficients::<FUSED>(fz_n, gamma, pressure, mu_of(input));
-            // 4.E10
-            let kappa_x = kappa + k.shx;
-            // 4.E9
-            let fx0 = magic_formula::<FUSED>(
-                kappa_x,
-                k.bx,
-                k.cx,
-                k.dx,
-                self.curvature(k.ex_base, kappa_x),
-            ) + k.svx;
-            // 4.E50
-            self.gxa(kappa, alpha, gamma, k.dfz) * fx0
-        })
+        // Above FZMAX: the force at FZMAX times Fz/FZMAX (module docs of super).
+        let fz_in_n = fz_of(input);
+        let (fz_n, load_scale) = if fz_in_n > self.fzmax_n {
+            (self.fzmax_n, fz_in_n / self.fzmax_n)
+        } else {
+            (fz_in_n, 1.0)
+        };
+        let k = self.pure_coefficients::<FUSED>(fz_n, gamma, pressure, mu_of(input));
+        // 4.E10
+        let kappa_x = kappa + k.shx;
+        // 4.E50: Gxα·Fx0, with Gxα and the load scale applied to Dx and SVx (they do not
+        // depend on the shape, so the multiplications run beside it).
+        let outer = self.gxa(kappa, alpha, gamma, k.dfz) * load_scale;
+        // 4.E9, with Bx·κx formed so that the exponential of Kxκ multiplies last.
+        magic_formula::<FUSED>(
+            (k.kxk_over_cxdx_exp_free * kappa_x) * k.kxk_exp,
+            k.cx,
+            k.dx * outer,
+            self.curvature(k.ex_base, kappa_x),
+            k.svx * outer,
+        )
     }
 }
 
@@ -646,7 +669,7 @@ impl LongitudinalTire for MfTire {
                 mu_of(input),
             );
             let slope =
-                magic_formula_slope(k.shx, k.bx, k.cx, k.dx, self.curvature(k.ex_base, k.shx));
+                magic_formula_slope(k.shx, k.bx(), k.cx, k.dx, self.curvature(k.ex_base, k.shx));
             self.gxa(0.0, alpha, gamma, k.dfz) * slope
         })
     }

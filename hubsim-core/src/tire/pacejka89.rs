@@ -182,7 +182,7 @@ impl Pacejka89Tire {
         with_load_cap(fz_of(input) / 1000.0, self.fz_max_kn, |fz_kn| {
             let k = self.coefficients::<FUSED>(fz_kn, mu_of(input));
             let x = slip_pct + k.sh;
-            magic_formula::<FUSED>(x, k.b, k.c, k.d, self.curvature(k.e_base, x)) + k.sv
+            magic_formula::<FUSED>(k.b * x, k.c, k.d, self.curvature(k.e_base, x), k.sv)
         })
     }
 }

@@ -3,14 +3,20 @@
 
 use super::kernels;
 
-/// The Magic Formula shape `y(x) = D·sin(C·atan(B·x − E·(B·x − atan(B·x))))`
-/// (Pacejka 2012, eq. 4.49; D7, D8, 4.E9), with the inline kernels (`FUSED`: see
-/// [`kernels`]).
+/// The Magic Formula `D·sin(C·atan(φ)) + Sv` with `φ = B·x − E·(B·x − atan(B·x))`
+/// (Pacejka 2012, eq. 4.49; D7, D8, 4.E9), given the product `bx = B·x`; with the inline
+/// kernels (`FUSED`: see [`kernels`]).
+///
+/// Written for a short chain of dependent operations: `φ = (1 − E)·Bx + E·atan(Bx)`, `C`
+/// enters the sine's range reduction directly, and `D`, `Sv` in one multiply–add.
 #[inline(always)]
-pub(crate) fn magic_formula<const FUSED: bool>(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
-    let bx = b * x;
-    let phi = bx - e * (bx - kernels::atan::<FUSED>(bx));
-    d * kernels::sin::<FUSED>(c * kernels::atan::<FUSED>(phi))
+pub(crate) fn magic_formula<const FUSED: bool>(bx: f64, c: f64, d: f64, e: f64, sv: f64) -> f64 {
+    let phi = kernels::mul_add::<FUSED>(e, kernels::atan::<FUSED>(bx), (1.0 - e) * bx);
+    kernels::mul_add::<FUSED>(
+        d,
+        kernels::sin_of_product::<FUSED>(c, kernels::atan::<FUSED>(phi)),
+        sv,
+    )
 }
 
 /// Derivative `dy/dx` of [`magic_formula`], by the chain rule:
@@ -53,7 +59,7 @@ mod tests {
         // B = 10, C = 1.9, D = 1, E = 0.97 (D8 dry tarmac), x = 0.05:
         // Bx = 0.5, atan(0.5) = 0.463647609, φ = 0.5 − 0.97·(0.5 − 0.463647609) = 0.464738179,
         // atan φ = 0.434974, C·atan φ = 0.826450, sin = 0.735619 (hand calculation).
-        let y = magic_formula::<false>(0.05, 10.0, 1.9, 1.0, 0.97);
+        let y = magic_formula::<false>(10.0 * 0.05, 1.9, 1.0, 0.97, 0.0);
         assert_relative_eq!(y, 0.735_619, max_relative = 1e-6);
     }
 
@@ -76,8 +82,8 @@ mod tests {
     fn magic_formula_slope_matches_central_difference() {
         for &x in &[-0.3, -0.05, 0.0, 0.02, 0.1, 0.7] {
             let h = 1e-6;
-            let numeric = (magic_formula::<false>(x + h, 12.0, 2.3, 0.82, 1.0)
-                - magic_formula::<false>(x - h, 12.0, 2.3, 0.82, 1.0))
+            let numeric = (magic_formula::<false>(12.0 * (x + h), 2.3, 0.82, 1.0, 0.0)
+                - magic_formula::<false>(12.0 * (x - h), 2.3, 0.82, 1.0, 0.0))
                 / (2.0 * h);
             let analytic = magic_formula_slope(x, 12.0, 2.3, 0.82, 1.0);
             assert!(
