@@ -64,7 +64,8 @@ const EXP_COEFFS: [f64; 4] = [
     0.008333339153198305,
 ];
 
-/// `2^(j/64)` for j = 0 … 63, each the double nearest the exact value.
+/// `2^(j/64)` for j = 0 … 63, each the double nearest the exact value (printed by the tool).
+#[allow(clippy::approx_constant)] // entry 32 is √2 by construction
 const EXP_TABLE: [f64; 64] = [
     1.0,
     1.0108892860517005,
