@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
 """Fits the polynomial coefficients of hubsim-core/src/tire/kernels.rs and prints them as Rust.
 
-    pip install mpmath && python3 tools/fit_kernels.py
+    pip install mpmath==1.4.1 && python3 tools/fit_kernels.py
+    python3 tools/fit_kernels.py --check hubsim-core/src/tire/kernels.rs   # CI: constants agree
 
 Each function is fitted after its range reduction (see the module docs of kernels.rs) with
 mpmath.chebyfit at 50 significant digits; the coefficients are then rounded to the nearest
 double and printed in their shortest round-trip form, lowest power first. The printed
 "fit error" is chebyfit's bound on the polynomial, scaled to the error it causes in the function.
 """
+
+import re
+import sys
 
 import mpmath as mp
 
@@ -37,13 +41,18 @@ def exp_r(r):
     return (mp.exp(r) - 1 - r) / (r * r)
 
 
+ARRAYS = {}
+SCALARS = {}
+LINES = []
+
+
 def emit(name, f, interval, n, scale, what):
     poly, err = mp.chebyfit(f, interval, n, error=True)
-    print(f"// {what}: fit error {mp.nstr(err * scale, 3)}")
-    print(f"const {name}: [f64; {n}] = [")
-    for c in reversed(poly):  # chebyfit gives the highest power first
-        print(f"    {float(c)!r},")
-    print("];")
+    ARRAYS[name] = [float(c) for c in reversed(poly)]  # chebyfit gives the highest power first
+    LINES.append(f"// {what}: fit error {mp.nstr(err * scale, 3)}")
+    LINES.append(f"const {name}: [f64; {n}] = [")
+    LINES.extend(f"    {c!r}," for c in ARRAYS[name])
+    LINES.append("];")
 
 
 tan2 = mp.tan(mp.pi / 8) ** 2
@@ -55,16 +64,50 @@ h = mp.log(2) / (2 * 64)
 # The upper bound is nudged by 1e-7 of h: chebyfit on the exactly symmetric interval loses the
 # even-degree fits to a cancellation.
 emit("EXP_COEFFS", exp_r, [-h, h * (1 + mp.mpf("1e-7"))], 4, h * h, "absolute, exp(r) on |r| <= ln2/128")
-print("const EXP_TABLE: [f64; 64] = [")
-for j in range(64):
-    print(f"    {float(mp.mpf(2) ** (mp.mpf(j) / 64))!r},")
-print("];")
+ARRAYS["EXP_TABLE"] = [float(mp.mpf(2) ** (mp.mpf(j) / 64)) for j in range(64)]
+LINES.append("const EXP_TABLE: [f64; 64] = [")
+LINES.extend(f"    {c!r}," for c in ARRAYS["EXP_TABLE"])
+LINES.append("];")
 
-print(f"// TAN_PI_8 = {float(mp.tan(mp.pi / 8))!r}, TAN_3PI_8 = {float(mp.tan(3 * mp.pi / 8))!r}")
-print(f"// FRAC_PI_2_LO = {float(mp.pi / 2 - mp.mpf(float(mp.pi / 2)))!r}")
-print(f"// FRAC_PI_4_LO = {float(mp.pi / 4 - mp.mpf(float(mp.pi / 4)))!r}")
-print(f"// PI_LO = {float(mp.pi - mp.mpf(float(mp.pi)))!r}")
 ln2_hi = mp.mpf(float(mp.log(2)))
-# Keep 32 significant bits of ln 2, so that k * LN2_HI is exact for |k| < 2^21.
+# Keep 32 significant bits of ln 2, so that k * LN2_HI / 64 is exact for |k| < 2^21.
 ln2_hi = mp.floor(ln2_hi * 2**32) / 2**32
-print(f"// LN2_HI = {float(ln2_hi)!r}, LN2_LO = {float(mp.log(2) - ln2_hi)!r}")
+SCALARS.update(
+    TAN_PI_8=float(mp.tan(mp.pi / 8)),
+    TAN_3PI_8=float(mp.tan(3 * mp.pi / 8)),
+    FRAC_PI_2_LO=float(mp.pi / 2 - mp.mpf(float(mp.pi / 2))),
+    FRAC_PI_4_LO=float(mp.pi / 4 - mp.mpf(float(mp.pi / 4))),
+    PI_LO=float(mp.pi - mp.mpf(float(mp.pi))),
+    LN2_HI=float(ln2_hi),
+    LN2_LO=float(mp.log(2) - ln2_hi),
+)
+LINES.extend(f"const {k}: f64 = {v!r};" for k, v in SCALARS.items())
+
+
+def rust_number(text):
+    return float(text.replace("_", ""))
+
+
+def check(path):
+    """Exit 1 unless every constant in the Rust file equals the one computed here."""
+    src = open(path, encoding="utf-8").read()
+    bad = []
+    for name, values in ARRAYS.items():
+        m = re.search(r"const %s: \[f64; (\d+)\] = \[(.*?)\];" % name, src, re.S)
+        got = [rust_number(x) for x in m.group(2).split(",") if x.strip()] if m else None
+        if got != values:
+            bad.append(name)
+    for name, value in SCALARS.items():
+        m = re.search(r"const %s: f64 = ([-0-9_.e]+);" % name, src)
+        if not m or rust_number(m.group(1)) != value:
+            bad.append(name)
+    if bad:
+        print(f"{path}: differs from tools/fit_kernels.py in {', '.join(bad)}", file=sys.stderr)
+        sys.exit(1)
+    print(f"{path}: {len(ARRAYS)} tables and {len(SCALARS)} constants agree")
+
+
+if len(sys.argv) == 3 and sys.argv[1] == "--check":
+    check(sys.argv[2])
+else:
+    print("\n".join(LINES))

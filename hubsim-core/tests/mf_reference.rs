@@ -8,7 +8,7 @@
 //! what the script writes).
 
 use hubsim_core::tire::tir::TirFile;
-use hubsim_core::tire::{LongitudinalTire, MfTire, TireInput};
+use hubsim_core::tire::{LongitudinalTire, MfTire, Tire, TireInput};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -30,16 +30,19 @@ fn mf_matches_independent_book_evaluation() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mf_reference.csv"),
     )
     .expect("reference file");
-    let mut tires: HashMap<String, MfTire> = HashMap::new();
+    // Each point through the model itself (the portable form of the inline kernels) and
+    // through `Tire` (the fused form where the processor has FMA).
+    let mut tires: HashMap<String, (MfTire, Tire)> = HashMap::new();
     let mut checked = 0;
-    let mut worst_rel = 0.0f64;
+    let mut worst_rel = [0.0f64; 2];
     for (i, line) in csv.lines().enumerate().skip(1) {
         let cols: Vec<&str> = line.split(',').collect();
         assert_eq!(cols.len(), 8, "line {}", i + 1);
         let num = |k: usize| cols[k].parse::<f64>().expect("number");
-        let tire = tires
-            .entry(cols[0].to_string())
-            .or_insert_with(|| load(cols[0]));
+        let (tire, dispatched) = tires.entry(cols[0].to_string()).or_insert_with(|| {
+            let t = load(cols[0]);
+            (t.clone(), Tire::Mf(t))
+        });
         let mut input = TireInput::new(num(2), num(1))
             .with_alpha(num(3))
             .with_camber(num(4))
@@ -53,24 +56,31 @@ fn mf_matches_independent_book_evaluation() {
             i + 1
         );
         let expected = num(7);
-        let got = tire.fx_n(&input);
         // 1e-6 relative; the absolute floor of 1e-9·FNOMIN (a few µN) only matters where Fx
         // crosses zero.
         let tol = 1e-6 * expected.abs() + 1e-9 * tire.fnomin_n();
-        assert!(
-            (got - expected).abs() <= tol,
-            "{} line {}: fx {got} vs reference {expected}",
-            cols[0],
-            i + 1
-        );
-        if expected.abs() > 1.0 {
-            worst_rel = worst_rel.max(((got - expected) / expected).abs());
+        for (form, got) in [tire.fx_n(&input), dispatched.fx_n(&input)]
+            .into_iter()
+            .enumerate()
+        {
+            assert!(
+                (got - expected).abs() <= tol,
+                "{} line {} (form {form}): fx {got} vs reference {expected}",
+                cols[0],
+                i + 1
+            );
+            if expected.abs() > 1.0 {
+                worst_rel[form] = worst_rel[form].max(((got - expected) / expected).abs());
+            }
         }
         checked += 1;
     }
     assert_eq!(tires.len(), 4, "all bundled files are covered");
     assert!(checked > 3000, "{checked} points");
-    eprintln!("{checked} points, worst relative difference {worst_rel:e}");
+    eprintln!(
+        "{checked} points, worst relative difference {:e} (model), {:e} (through Tire)",
+        worst_rel[0], worst_rel[1]
+    );
 }
 
 #[test]

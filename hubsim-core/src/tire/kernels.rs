@@ -214,9 +214,9 @@ fn sin<const FUSED: bool>(y: f64) -> f64 {
 #[inline(always)]
 pub(crate) fn sin_of_product<const FUSED: bool>(c: f64, theta: f64) -> f64 {
     let y = c * theta;
-    // (NaN fails the comparison and takes this branch too.)
-    if y.is_nan() || y.abs() > SIN_REDUCED_MAX {
-        return y.sin();
+    // (NaN passes on through the arithmetic below.)
+    if y.abs() > SIN_REDUCED_MAX {
+        return std_sin(y);
     }
     // Nearest multiple of π, |q| ≤ 8; the parity of q is the lowest bit of `shifted`.
     let shifted = mul_add::<FUSED>(theta, c * FRAC_1_PI, ROUNDING_SHIFTER);
@@ -231,9 +231,9 @@ pub(crate) fn sin_of_product<const FUSED: bool>(c: f64, theta: f64) -> f64 {
 /// `e^x`; NaN gives NaN, and outside `|x| ≤ 700` the standard library answers (0, ∞, huge).
 #[inline(always)]
 pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
-    // (NaN takes this branch too.)
-    if x.is_nan() || x.abs() > EXP_REDUCED_MAX {
-        return x.exp();
+    // (NaN passes on through the arithmetic below.)
+    if x.abs() > EXP_REDUCED_MAX {
+        return std_exp(x);
     }
     // Nearest integer k to 64·x/ln 2, |k| ≤ 64 640, also held in the low bits of `shifted`.
     let shifted = mul_add::<FUSED>(x, 64.0 * LOG2_E, ROUNDING_SHIFTER);
@@ -251,6 +251,21 @@ pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
     let scale = f64::from_bits(EXP_TABLE[j].to_bits().wrapping_add((m as u64) << 52));
     let exp_r_minus_1 = mul_add::<FUSED>(r * r, estrin::<FUSED, 4>(r, &EXP_COEFFS), r);
     mul_add::<FUSED>(scale, exp_r_minus_1, scale)
+}
+
+/// The standard library's sine, out of line: a call inside the kernel would make the compiler
+/// save registers on the common path too.
+#[cold]
+#[inline(never)]
+fn std_sin(y: f64) -> f64 {
+    y.sin()
+}
+
+/// The standard library's exponential, out of line (see [`std_sin`]).
+#[cold]
+#[inline(never)]
+fn std_exp(x: f64) -> f64 {
+    x.exp()
 }
 
 /// `c₀ + c₁·t + … + c_{N−1}·t^{N−1}` by Estrin's scheme: pairs `c_i + c_{i+1}·t`, then pairs

@@ -8,6 +8,7 @@ use serde::Deserialize;
 
 use super::kernels;
 use super::shape::{magic_formula, magic_formula_slope};
+use super::KernelModel;
 use super::{clamp, fz_of, mu_of, InputLimits, LongitudinalTire, TireInput, MU_SCALE_MIN};
 use crate::error::{check_finite, check_range, Error, Result};
 
@@ -143,11 +144,11 @@ impl MagicTire {
     }
 }
 
-impl MagicTire {
+impl KernelModel for MagicTire {
     /// `Fx` \[N\] of D8 with the inline kernels in the form `FUSED` ([`super::kernels`]);
     /// [`LongitudinalTire::fx_n`] is the portable form.
     #[inline(always)]
-    pub(crate) fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
+    fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }

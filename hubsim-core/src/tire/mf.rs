@@ -22,6 +22,7 @@
 use super::kernels;
 use super::shape::{magic_formula, magic_formula_slope};
 use super::tir::TirFile;
+use super::KernelModel;
 use super::{
     clamp, fz_of, mu_of, with_load_cap, Capabilities, InputLimits, LongitudinalTire, TireInput,
     MU_SCALE_MIN,
@@ -127,6 +128,14 @@ pub struct MfTire {
     inv_fz0_scaled: f64,
     inv_nompres: f64,
     folded: Folded,
+    zero_in_ranges: ZeroInRanges,
+}
+
+/// Whether α = 0 and γ = 0 lie inside the file's ranges, so that clamping leaves them 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ZeroInRanges {
+    alpha: bool,
+    camber: bool,
 }
 
 /// Products of coefficients and scaling factors that stay the same while running, formed once
@@ -148,6 +157,8 @@ struct Folded {
     kx: [f64; 2],
     /// 4.E18: `pVx1·λVx`, `pVx2·λVx`.
     svx: [f64; 2],
+    /// 4.E8: `A_μ` = 10 for MF 6.x; 1 for MF 5.2, where `λ'μ = λ*μ`.
+    a_mu: f64,
     /// 4.E15: `pKx3/Fz0'`, so that `pKx3·dfz = Fz·pKx3/Fz0' − pKx3`.
     pkx3_over_fz0: f64,
     /// The pressure factors of 4.E15 and 4.E13 at the tire's own pressure.
@@ -288,6 +299,10 @@ impl MfTire {
             nompres_pa,
         };
 
+        let zero_in_ranges = ZeroInRanges {
+            alpha: alpmin <= 0.0 && alpmax >= 0.0,
+            camber: cammin <= 0.0 && cammax >= 0.0,
+        };
         let mut tire = MfTire {
             version,
             fnomin_n,
@@ -349,6 +364,7 @@ impl MfTire {
             } else {
                 0.0
             },
+            zero_in_ranges,
             folded: Folded {
                 cx: pcx1 * lcx,
                 shx: [phx1 * lhx, phx2 * lhx],
@@ -357,6 +373,7 @@ impl MfTire {
                 ex_sign: [1.0 - pex4, 1.0 + pex4],
                 kx: [pkx1 * lkx, pkx2 * lkx],
                 svx: [pvx1 * lvx, pvx2 * lvx],
+                a_mu: if six { A_MU } else { 1.0 },
                 pkx3_over_fz0: pkx3 / (fnomin_n * lfzo),
                 pressure: PressureFactors { kx: 1.0, mux: 1.0 },
             },
@@ -488,16 +505,14 @@ impl MfTire {
         let dfz = kernels::mul_add::<FUSED>(fz_n, self.inv_fz0_scaled, -1.0);
         // 4.E7 (no speed term) and 4.E8.
         let lmux_star = self.lmux * mu;
-        let lmux_prime = if self.version.has_pressure() {
-            A_MU * lmux_star / (1.0 + (A_MU - 1.0) * lmux_star)
-        } else {
-            lmux_star
-        };
-        // 4.E13: the camber factor 1 − pDx3·γx² is 1 at zero camber.
-        let camber = if camber_rad == 0.0 {
+        // 4.E8 for MF 6.x; `a_mu` = 1 makes it λ'μ = λ*μ exactly for MF 5.2.
+        let lmux_prime = f.a_mu * lmux_star / (1.0 + (f.a_mu - 1.0) * lmux_star);
+        // 4.E13: the camber factor 1 − pDx3·γx² is 1 at zero camber (clamped to the range here,
+        // off the common path).
+        let camber = if camber_rad == 0.0 && self.zero_in_ranges.camber {
             1.0
         } else {
-            let gamma_x = camber_rad * self.lgax;
+            let gamma_x = clamp(camber_rad, self.cammin, self.cammax) * self.lgax;
             1.0 - self.pdx3 * gamma_x * gamma_x
         };
         // (The factors that do not depend on the load multiply first, beside dfz.)
@@ -540,11 +555,24 @@ impl MfTire {
     }
 
     /// The combined-slip weighting Gxα (4.E51–4.E57); 1 without the coefficients or at α = 0.
-    #[inline]
+    /// `alpha_rad` and `camber_rad` as given; they are clamped to the file's ranges here.
+    #[inline(always)]
     fn gxa(&self, kappa: f64, alpha_rad: f64, camber_rad: f64, dfz: f64) -> f64 {
-        if !self.has_combined || alpha_rad == 0.0 {
+        if !self.has_combined || (alpha_rad == 0.0 && self.zero_in_ranges.alpha) {
             return 1.0;
         }
+        self.gxa_combined(
+            kappa,
+            clamp(alpha_rad, self.alpmin, self.alpmax),
+            clamp(camber_rad, self.cammin, self.cammax),
+            dfz,
+        )
+    }
+
+    /// Gxα at α ≠ 0, out of line: its library calls would otherwise make the compiler save
+    /// registers on the pure-slip path too.
+    #[inline(never)]
+    fn gxa_combined(&self, kappa: f64, alpha_rad: f64, camber_rad: f64, dfz: f64) -> f64 {
         // 4.E3 with Vcx > 0
         let alpha_star = alpha_rad.tan();
         // 4.E54
@@ -563,15 +591,6 @@ impl MfTire {
         };
         // 4.E52, 4.E51
         weight(alpha_s) / weight(shxa)
-    }
-
-    /// Inputs clamped to the file's ranges: `(κ, α, γ)`.
-    #[inline(always)]
-    fn clamped(&self, input: &TireInput) -> (f64, f64, f64) {
-        let kappa = clamp(input.slip, self.kpumin, self.kpumax);
-        let alpha = clamp(input.alpha_rad, self.alpmin, self.alpmax);
-        let gamma = clamp(input.camber_rad, self.cammin, self.cammax);
-        (kappa, alpha, gamma)
     }
 
     /// The pressure factors at `pressure_pa` clamped to the file's range, or at the tire's own
@@ -614,15 +633,16 @@ impl PureCoefficients {
     }
 }
 
-impl MfTire {
+impl KernelModel for MfTire {
     /// `Fx` \[N\] (4.E9, 4.E50) with the inline kernels in the form `FUSED`
     /// ([`super::kernels`]); [`LongitudinalTire::fx_n`] is the portable form.
     #[inline(always)]
-    pub(crate) fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
+    fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
-        let (kappa, alpha, gamma) = self.clamped(input);
+        let kappa = clamp(input.slip, self.kpumin, self.kpumax);
+        let (alpha, gamma) = (input.alpha_rad, input.camber_rad);
         let pressure = self.pressure_factors(input.pressure_pa);
         // Above FZMAX: the force at FZMAX times Fz/FZMAX (module docs of super).
         let fz_in_n = fz_of(input);
@@ -658,7 +678,7 @@ impl LongitudinalTire for MfTire {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
-        let (_, alpha, gamma) = self.clamped(input);
+        let (alpha, gamma) = (input.alpha_rad, input.camber_rad);
         let pressure = self.pressure_factors(input.pressure_pa);
         // d(Gxα·Fx0)/dκ at κ = 0 = Gxα·dFx0/dκ, since ∂Gxα/∂κ ∝ d cos(atan(rBx2·κ))/dκ = 0 there.
         with_load_cap(fz_of(input), self.fzmax_n, |fz_n| {

@@ -286,31 +286,31 @@ impl Tire {
     }
 }
 
-impl Tire {
-    /// `Fx` \[N\] with the Magic Formula models' inline kernels in the form `FUSED`
-    /// ([`kernels`]).
-    #[inline(always)]
-    fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
-        match self {
-            Tire::Linear(t) => t.fx_n(input),
-            Tire::Stand(t) => t.fx_n(input),
-            Tire::Pacejka89(t) => t.fx_n_with::<FUSED>(input),
-            Tire::Magic(t) => t.fx_n_with::<FUSED>(input),
-            Tire::Mf(t) => t.fx_n_with::<FUSED>(input),
-            Tire::Burckhardt(t) => t.fx_n(input),
-            Tire::Table(t) => t.fx_n(input),
-        }
-    }
+/// The models that evaluate with the inline kernels, in either form ([`kernels`]).
+pub(crate) trait KernelModel {
+    /// `Fx` \[N\] with the kernels in the form `FUSED`.
+    fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64;
+}
 
-    /// [`Tire::fx_n_with`] compiled for processors with fused multiply–add.
-    ///
-    /// # Safety
-    /// The processor must have FMA ([`kernels::has_fma`]).
+/// `t`'s force in the fused form where the processor has FMA, else in the portable one.
+#[inline(always)]
+fn kernel_fx_n<T: KernelModel>(t: &T, input: &TireInput) -> f64 {
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "fma")]
-    unsafe fn fx_n_fused(&self, input: &TireInput) -> f64 {
-        self.fx_n_with::<true>(input)
+    if !kernels::PORTABLE_FUSED && kernels::has_fma() {
+        // SAFETY: `has_fma` has just found FMA on this processor.
+        return unsafe { fused_fx_n(t, input) };
     }
+    t.fx_n_with::<{ kernels::PORTABLE_FUSED }>(input)
+}
+
+/// `t`'s force compiled for processors with fused multiply–add.
+///
+/// # Safety
+/// The processor must have FMA ([`kernels::has_fma`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn fused_fx_n<T: KernelModel>(t: &T, input: &TireInput) -> f64 {
+    t.fx_n_with::<true>(input)
 }
 
 impl LongitudinalTire for Tire {
@@ -318,12 +318,15 @@ impl LongitudinalTire for Tire {
     /// models use it (module docs, "Evaluation speed").
     #[inline]
     fn fx_n(&self, input: &TireInput) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        if !kernels::PORTABLE_FUSED && kernels::has_fma() {
-            // SAFETY: `has_fma` has just found FMA on this processor.
-            return unsafe { self.fx_n_fused(input) };
+        match self {
+            Tire::Linear(t) => t.fx_n(input),
+            Tire::Stand(t) => t.fx_n(input),
+            Tire::Pacejka89(t) => kernel_fx_n(t, input),
+            Tire::Magic(t) => kernel_fx_n(t, input),
+            Tire::Mf(t) => kernel_fx_n(t, input),
+            Tire::Burckhardt(t) => t.fx_n(input),
+            Tire::Table(t) => t.fx_n(input),
         }
-        self.fx_n_with::<{ kernels::PORTABLE_FUSED }>(input)
     }
 
     fn slip_stiffness_n(&self, input: &TireInput) -> f64 {

@@ -7,6 +7,7 @@ use serde::Deserialize;
 
 use super::kernels;
 use super::shape::{magic_formula, magic_formula_slope};
+use super::KernelModel;
 use super::{
     clamp, fz_of, mu_of, with_load_cap, Capabilities, InputLimits, LongitudinalTire, TireInput,
     MU_SCALE_MIN,
@@ -170,11 +171,11 @@ impl Pacejka89Tire {
     }
 }
 
-impl Pacejka89Tire {
+impl KernelModel for Pacejka89Tire {
     /// `Fx` \[N\] of D7 with the inline kernels in the form `FUSED` ([`super::kernels`]);
     /// [`LongitudinalTire::fx_n`] is the portable form.
     #[inline(always)]
-    pub(crate) fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
+    fn fx_n_with<const FUSED: bool>(&self, input: &TireInput) -> f64 {
         if input.fz_n <= 0.0 || input.mu_scale < MU_SCALE_MIN {
             return 0.0;
         }
