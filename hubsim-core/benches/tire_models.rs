@@ -82,6 +82,24 @@ fn mf61_pure(b: divan::Bencher) {
     run(b, mf("hubsim_example_mf61_205_60R15.tir"), 0.0);
 }
 
+/// The model called directly, not through `Tire`: the portable form of the inline kernels
+/// (no fused multiply–add), as on a processor without FMA.
+#[divan::bench(sample_count = 100, sample_size = 10_000)]
+fn mf61_pure_portable(bencher: divan::Bencher) {
+    let Tire::Mf(tire) = mf("hubsim_example_mf61_205_60R15.tir") else {
+        unreachable!("mf() builds an MF tire")
+    };
+    let mut slip = -0.2;
+    bencher.bench_local(|| {
+        slip += 1e-4;
+        if slip > 0.2 {
+            slip = -0.2;
+        }
+        let input = TireInput::new(divan::black_box(slip), 4000.0).with_mu(0.85);
+        divan::black_box(&tire).fx_n(&input)
+    });
+}
+
 #[divan::bench(sample_count = 100, sample_size = 10_000)]
 fn mf61_combined(b: divan::Bencher) {
     run(b, mf("hubsim_example_mf61_205_60R15.tir"), 0.05);

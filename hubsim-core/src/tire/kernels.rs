@@ -17,9 +17,9 @@
 //! `tools/fit_kernels.py`, of `(atan(√t) − √t)/t^1.5` on `[0, tan²(π/8)]` (fit error 1.5e-16
 //! relative to atan), `(sin(√u) − √u)/u^1.5` on `[0, π²/4]` (1.3e-18 absolute on sin) and
 //! `(exp(r) − 1 − r)/r²` on `[−ln 2/128, ln 2/128]` (4.4e-18 on exp). The tests compare each
-//! function with the standard library over dense grids (see there for the bounds). Outside
-//! the range its reduction is exact for (`|y| > 8π`, `|x| > 700`, non-finite), `sin` and `exp`
-//! call the standard library.
+//! function with the standard library over dense grids (see there for the bounds). `sin` is
+//! for `|y| ≤ 8π`, where its reduction is exact (the Magic Formula's `C·atan φ` is within 5π);
+//! `exp` of `|x| > 700` squares `exp(x/2)`.
 //!
 //! Polynomials are evaluated by Estrin's scheme (pairs, then pairs of pairs), which shortens
 //! the chain of dependent operations against Horner's rule. Every kernel takes the const
@@ -148,8 +148,6 @@ const FRAC_PI_4_LO: f64 = 3.061_616_997_868_383e-17;
 const PI_HI: f64 = std::f64::consts::PI;
 /// π − `PI_HI`.
 const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
-/// Largest `|y|` that [`sin`] reduces itself (`|q| ≤ 8`).
-const SIN_REDUCED_MAX: f64 = 8.0 * PI_HI;
 
 /// ln 2 rounded to 32 significant bits, so that `k·LN2_HI/64` is exact for `|k| < 2²¹`.
 const LN2_HI: f64 = 0.693_147_180_369_123_8;
@@ -209,15 +207,13 @@ fn sin<const FUSED: bool>(y: f64) -> f64 {
     sin_of_product::<FUSED>(1.0, y)
 }
 
-/// `sin(c·θ)`: the product enters the range reduction as `θ·(c/π)`, so that the reduction
-/// does not wait for `c·θ` (the Magic Formula's `sin(C·atan φ)`).
+/// `sin(c·θ)` for `|c·θ| ≤ 8π`: the product enters the range reduction as `θ·(c/π)`, so that
+/// the reduction does not wait for `c·θ` (the Magic Formula's `sin(C·atan φ)`, where every
+/// model validates `C ≤ 10`, so `|C·θ| ≤ 5π`). NaN and ±∞ give NaN; beyond 8π the reduction
+/// is no longer exact and the error grows with `|c·θ|`.
 #[inline(always)]
 pub(crate) fn sin_of_product<const FUSED: bool>(c: f64, theta: f64) -> f64 {
     let y = c * theta;
-    // (NaN passes on through the arithmetic below.)
-    if y.abs() > SIN_REDUCED_MAX {
-        return std_sin(y);
-    }
     // Nearest multiple of π, |q| ≤ 8; the parity of q is the lowest bit of `shifted`.
     let shifted = mul_add::<FUSED>(theta, c * FRAC_1_PI, ROUNDING_SHIFTER);
     let q_f = shifted - ROUNDING_SHIFTER;
@@ -228,13 +224,23 @@ pub(crate) fn sin_of_product<const FUSED: bool>(c: f64, theta: f64) -> f64 {
     f64::from_bits(s.to_bits() ^ (shifted.to_bits() << 63))
 }
 
-/// `e^x`; NaN gives NaN, and outside `|x| ≤ 700` the standard library answers (0, ∞, huge).
+/// `e^x`; NaN gives NaN, +∞ gives ∞ and −∞ gives 0.
 #[inline(always)]
 pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
-    // (NaN passes on through the arithmetic below.)
     if x.abs() > EXP_REDUCED_MAX {
-        return std_exp(x);
+        // e^x = (e^(x/2))² with x/2 inside the reduced range: overflows to ∞ above 709.78,
+        // falls through the subnormals to 0 below −708 (NaN fails the test above and passes on
+        // through the arithmetic).
+        let half =
+            exp_reduced::<FUSED>(0.5 * x.clamp(-2.0 * EXP_REDUCED_MAX, 2.0 * EXP_REDUCED_MAX));
+        return half * half;
     }
+    exp_reduced::<FUSED>(x)
+}
+
+/// `e^x` for `|x| ≤ 700` (or NaN).
+#[inline(always)]
+fn exp_reduced<const FUSED: bool>(x: f64) -> f64 {
     // Nearest integer k to 64·x/ln 2, |k| ≤ 64 640, also held in the low bits of `shifted`.
     let shifted = mul_add::<FUSED>(x, 64.0 * LOG2_E, ROUNDING_SHIFTER);
     let k_f = shifted - ROUNDING_SHIFTER;
@@ -251,21 +257,6 @@ pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
     let scale = f64::from_bits(EXP_TABLE[j].to_bits().wrapping_add((m as u64) << 52));
     let exp_r_minus_1 = mul_add::<FUSED>(r * r, estrin::<FUSED, 4>(r, &EXP_COEFFS), r);
     mul_add::<FUSED>(scale, exp_r_minus_1, scale)
-}
-
-/// The standard library's sine, out of line: a call inside the kernel would make the compiler
-/// save registers on the common path too.
-#[cold]
-#[inline(never)]
-fn std_sin(y: f64) -> f64 {
-    y.sin()
-}
-
-/// The standard library's exponential, out of line (see [`std_sin`]).
-#[cold]
-#[inline(never)]
-fn std_exp(x: f64) -> f64 {
-    x.exp()
 }
 
 /// `c₀ + c₁·t + … + c_{N−1}·t^{N−1}` by Estrin's scheme: pairs `c_i + c_{i+1}·t`, then pairs
@@ -389,7 +380,6 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(worst < 4.0 * f64::EPSILON, "C = {c}: {worst:e}");
         }
-        assert_eq!(sin::<false>(100.0), 100.0_f64.sin());
         assert!(sin::<false>(f64::INFINITY).is_nan());
         assert!(sin::<false>(f64::NAN).is_nan());
         assert_eq!(sin::<false>(0.0), 0.0);
@@ -404,9 +394,22 @@ mod tests {
                 assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
             }
         });
+        // Beyond ±700, by squaring e^(x/2): up to overflow, and down to the smallest normal.
+        for (lo, hi) in [(700.0, 709.78), (-708.39, -700.0)] {
+            let (worst, at) = worst_ulps(grid(lo, hi, 100_000), exp::<false>, f64::exp);
+            assert!(worst <= MAX_ULPS, "{worst} ulp at {at}");
+        }
+        // Subnormal results: absolute, within a few of the smallest subnormal's multiples.
+        let worst = grid(-745.0, -708.4, 100_000)
+            .map(|x| (exp::<false>(x) - x.exp()).abs() / x.exp().max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-15, "subnormal range: {worst:e}");
         assert_eq!(exp::<false>(0.0), 1.0);
         assert_eq!(exp::<false>(-1000.0), 0.0);
         assert_eq!(exp::<false>(1000.0), f64::INFINITY);
+        assert_eq!(exp::<false>(709.79), f64::INFINITY);
+        assert_eq!(exp::<false>(f64::INFINITY), f64::INFINITY);
+        assert_eq!(exp::<false>(f64::NEG_INFINITY), 0.0);
         assert!(exp::<false>(f64::NAN).is_nan());
     }
 

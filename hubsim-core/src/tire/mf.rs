@@ -405,8 +405,8 @@ impl MfTire {
                 LONGITUDINAL,
                 "PCX1",
                 self.pcx1,
-                self.pcx1 > 0.0,
-                "the shape factor must be > 0",
+                self.pcx1 * self.lcx > 0.0 && self.pcx1 * self.lcx <= 10.0,
+                "the shape factor Cx = PCX1·LCX must be in (0, 10] (published tires: 1.2 to 2)",
             ),
             (
                 LONGITUDINAL,
