@@ -224,6 +224,21 @@ pub(crate) fn sin_of_product<const FUSED: bool>(c: f64, theta: f64) -> f64 {
     f64::from_bits(s.to_bits() ^ (shifted.to_bits() << 63))
 }
 
+/// Sine of `y` \[rad\] for `|y| ≤ π` (a few units in the last place beyond it still): above
+/// π/2 by `sin(y) = sin(±π − y)`, which is exact to the last bit of π and needs no rounding
+/// to a multiple of π. The Magic Formula's `sin(C·atan φ)` for `C ≤ 2`.
+#[inline(always)]
+pub(crate) fn sin_within_pi<const FUSED: bool>(y: f64) -> f64 {
+    let r = if y.abs() > FRAC_PI_2 {
+        // ±π − y is exact for π/2 ≤ |y| ≤ π (Sterbenz); then the rest of π.
+        (PI_HI.copysign(y) - y) + PI_LO.copysign(y)
+    } else {
+        y
+    };
+    let u = r * r;
+    mul_add::<FUSED>(r * u, estrin::<FUSED, 8>(u, &SIN_COEFFS), r)
+}
+
 /// `e^x`; NaN gives NaN, +∞ gives ∞ and −∞ gives 0.
 #[inline(always)]
 pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
@@ -383,6 +398,24 @@ mod tests {
         assert!(sin::<false>(f64::INFINITY).is_nan());
         assert!(sin::<false>(f64::NAN).is_nan());
         assert_eq!(sin::<false>(0.0), 0.0);
+    }
+
+    #[test]
+    fn sin_within_pi_matches_std_to_a_few_ulp() {
+        both_forms(|fused| {
+            let f: Kernel = if fused {
+                sin_within_pi::<true>
+            } else {
+                sin_within_pi::<false>
+            };
+            // Relative, right up to ±π where sin vanishes.
+            for (lo, hi) in [(1e-6, PI_HI - 1e-9), (1e-9 - PI_HI, -1e-6), (3.14, PI_HI)] {
+                let (worst, at) = worst_ulps(grid(lo, hi, 300_000), f, f64::sin);
+                assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
+            }
+        });
+        assert_eq!(sin_within_pi::<false>(0.0), 0.0);
+        assert!(sin_within_pi::<false>(f64::NAN).is_nan());
     }
 
     #[test]

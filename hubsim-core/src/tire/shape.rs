@@ -7,16 +7,20 @@ use super::kernels;
 /// (Pacejka 2012, eq. 4.49; D7, D8, 4.E9), given the product `bx = B·x`; with the inline
 /// kernels (`FUSED`: see [`kernels`]).
 ///
-/// Written for a short chain of dependent operations: `φ = (1 − E)·Bx + E·atan(Bx)`, `C`
-/// enters the sine's range reduction directly, and `D`, `Sv` in one multiply–add.
+/// Written for a short chain of dependent operations: `φ = (1 − E)·Bx + E·atan(Bx)`, the sine
+/// without range reduction for `C ≤ 2` (else `C` enters the reduction directly), and `D`,
+/// `Sv` in one multiply–add.
 #[inline(always)]
 pub(crate) fn magic_formula<const FUSED: bool>(bx: f64, c: f64, d: f64, e: f64, sv: f64) -> f64 {
     let phi = kernels::mul_add::<FUSED>(e, kernels::atan::<FUSED>(bx), (1.0 - e) * bx);
-    kernels::mul_add::<FUSED>(
-        d,
-        kernels::sin_of_product::<FUSED>(c, kernels::atan::<FUSED>(phi)),
-        sv,
-    )
+    let theta = kernels::atan::<FUSED>(phi);
+    // |C·θ| ≤ π for C ≤ 2 (every published tire), where the sine needs no range reduction.
+    let sine = if c <= 2.0 {
+        kernels::sin_within_pi::<FUSED>(c * theta)
+    } else {
+        kernels::sin_of_product::<FUSED>(c, theta)
+    };
+    kernels::mul_add::<FUSED>(d, sine, sv)
 }
 
 /// Derivative `dy/dx` of [`magic_formula`], by the chain rule:
