@@ -409,7 +409,11 @@ mod tests {
                 sin_within_pi::<false>
             };
             // Relative, right up to ±π where sin vanishes.
-            for (lo, hi) in [(1e-6, PI_HI - 1e-9), (1e-9 - PI_HI, -1e-6), (3.14, PI_HI)] {
+            for (lo, hi) in [
+                (1e-6, PI_HI - 1e-9),
+                (1e-9 - PI_HI, -1e-6),
+                (PI_HI - 1e-3, PI_HI),
+            ] {
                 let (worst, at) = worst_ulps(grid(lo, hi, 300_000), f, f64::sin);
                 assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
             }
