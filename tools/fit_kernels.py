@@ -64,6 +64,9 @@ h = mp.log(2) / (2 * 64)
 # The upper bound is nudged by 1e-7 of h: chebyfit on the exactly symmetric interval loses the
 # even-degree fits to a cancellation.
 emit("EXP_COEFFS", exp_r, [-h, h * (1 + mp.mpf("1e-7"))], 4, h * h, "absolute, exp(r) on |r| <= ln2/128")
+# Without reduction for |x| <= 1/2 (the MF's pKx3*dfz): the same R on the wider interval.
+emit("EXP_SMALL_COEFFS", exp_r, [-0.5, 0.5 * (1 + mp.mpf("1e-7"))], 11, 0.25 / mp.exp(-0.5),
+     "relative, exp(x) on |x| <= 1/2")
 ARRAYS["EXP_TABLE"] = [float(mp.mpf(2) ** (mp.mpf(j) / 64)) for j in range(64)]
 LINES.append("const EXP_TABLE: [f64; 64] = [")
 LINES.extend(f"    {c!r}," for c in ARRAYS["EXP_TABLE"])

@@ -11,12 +11,14 @@
 //!   `sin(r) = r + r·u·Q(u)`, `u = r²`, with `Q` of degree 7;
 //! * `exp(x)`: `x = (k/64)·ln 2 + r`, `|r| ≤ ln 2/128` (ln 2 in two parts),
 //!   `exp(x) = 2^(k/64)·exp(r)` with `2^(k/64)` from a table of 64 entries and the exponent
-//!   bits, `exp(r) = 1 + r + r²·R(r)` with `R` of degree 3.
+//!   bits, `exp(r) = 1 + r + r²·R(r)` with `R` of degree 3; for `|x| ≤ 1/2` (the MF's
+//!   `pKx3·dfz` as a rule) `1 + x + x²·R(x)` directly, with `R` of degree 10 fitted there.
 //!
 //! The coefficients are Chebyshev fits made with `mpmath.chebyfit` at 50 digits by
 //! `tools/fit_kernels.py`, of `(atan(√t) − √t)/t^1.5` on `[0, tan²(π/8)]` (fit error 1.5e-16
 //! relative to atan), `(sin(√u) − √u)/u^1.5` on `[0, π²/4]` (1.3e-18 absolute on sin) and
-//! `(exp(r) − 1 − r)/r²` on `[−ln 2/128, ln 2/128]` (4.4e-18 on exp). The tests compare each
+//! `(exp(r) − 1 − r)/r²` on `[−ln 2/128, ln 2/128]` (4.4e-18 on exp) and on `[−1/2, 1/2]`
+//! (3.3e-17 relative). The tests compare each
 //! function with the standard library over dense grids (see there for the bounds). `sin` is
 //! for `|y| ≤ 8π`, where its reduction is exact (the Magic Formula's `C·atan φ` is within 5π);
 //! `exp` of `|x| > 700` squares `exp(x/2)`.
@@ -62,6 +64,21 @@ const EXP_COEFFS: [f64; 4] = [
     0.1666666666666453,
     0.04166670739519604,
     0.008333339153198305,
+];
+
+/// `R(x)` of the module docs fitted on `|x| ≤ 1/2`, where [`exp`] needs no reduction.
+const EXP_SMALL_COEFFS: [f64; 11] = [
+    0.5,
+    0.16666666666666835,
+    0.04166666666666679,
+    0.008333333333198127,
+    0.0013888888888792348,
+    0.0001984127014408673,
+    2.4801587517807183e-05,
+    2.755704244813555e-06,
+    2.7557121592479617e-07,
+    2.5162744637942606e-08,
+    2.09557627407449e-09,
 ];
 
 /// `2^(j/64)` for j = 0 … 63, each the double nearest the exact value (printed by the tool).
@@ -242,6 +259,10 @@ pub(crate) fn sin_within_pi<const FUSED: bool>(y: f64) -> f64 {
 /// `e^x`; NaN gives NaN, +∞ gives ∞ and −∞ gives 0.
 #[inline(always)]
 pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
+    if x.abs() <= 0.5 {
+        // 1 + x + x²·R(x) directly: no rounding to a multiple of ln 2/64, no table.
+        return 1.0 + mul_add::<FUSED>(x * x, estrin::<FUSED, 11>(x, &EXP_SMALL_COEFFS), x);
+    }
     if x.abs() > EXP_REDUCED_MAX {
         // e^x = (e^(x/2))² with x/2 inside the reduced range: overflows to ∞ above 709.78,
         // falls through the subnormals to 0 below −708 (NaN fails the test above and passes on
@@ -426,7 +447,7 @@ mod tests {
     fn exp_matches_std_to_a_few_ulp() {
         both_forms(|fused| {
             let f: Kernel = if fused { exp::<true> } else { exp::<false> };
-            for (lo, hi) in [(-5.0, 5.0), (-700.0, 700.0)] {
+            for (lo, hi) in [(-0.5, 0.5), (-0.6, 0.6), (-5.0, 5.0), (-700.0, 700.0)] {
                 let (worst, at) = worst_ulps(grid(lo, hi, 500_000), f, f64::exp);
                 assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
             }

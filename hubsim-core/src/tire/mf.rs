@@ -515,10 +515,11 @@ impl MfTire {
             let gamma_x = clamp(camber_rad, self.cammin, self.cammax) * self.lgax;
             1.0 - self.pdx3 * gamma_x * gamma_x
         };
-        // (The factors that do not depend on the load multiply first, beside dfz.)
-        let mux = kernels::mul_add::<FUSED>(f.mux[1], dfz, f.mux[0]) * (pressure.mux * camber * mu);
+        // (The factors that do not depend on dfz multiply beside it.)
+        let mux_scale = pressure.mux * camber * mu;
+        let mux_load = kernels::mul_add::<FUSED>(f.mux[1], dfz, f.mux[0]);
         // 4.E12 (ζ1 = 1)
-        let dx = mux * fz_n;
+        let dx = mux_load * (mux_scale * fz_n);
         // 4.E14 without the sign term, which depends on κx.
         let ex_base = f.ex[0] + dfz * (f.ex[1] + f.ex[2] * dfz);
         // 4.E15 and 4.E16: Bx = Kxκ/(Cx·Dx + εx), kept in two factors: the exponential of
@@ -529,7 +530,7 @@ impl MfTire {
             dfz,
             kxk_over_cxdx_exp_free: kernels::mul_add::<FUSED>(f.kx[1], dfz, f.kx[0])
                 * (fz_n * pressure.kx)
-                / kernels::mul_add::<FUSED>(f.cx, dx, EPS_X),
+                / kernels::mul_add::<FUSED>(mux_load, f.cx * mux_scale * fz_n, EPS_X),
             kxk_exp: kernels::exp::<FUSED>(exp_arg),
             cx: f.cx,
             dx,
