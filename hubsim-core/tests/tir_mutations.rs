@@ -181,3 +181,31 @@ fn binary_junk_inserted() {
     }
     assert!(count >= 1600);
 }
+
+#[test]
+fn shape_factor_outside_its_range_names_pcx1() {
+    // Cx = PCX1·LCX must lie in (0, 10] (the same bound as C and b0 of the other Magic Formula
+    // models; the inline sine relies on |Cx·atan φ| ≤ 5π).
+    for (value, ok) in [("12.0", false), ("-1.6", false), ("9.5", true)] {
+        let text = read("hubsim_example_mf61_205_60R15.tir");
+        let damaged: String = text
+            .split_inclusive('\n')
+            .map(|l| {
+                if l.trim_start().starts_with("PCX1") {
+                    format!("PCX1 = {value}\n")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect();
+        let result = try_build(&damaged, "hubsim_example_mf61_205_60R15.tir");
+        match (ok, result) {
+            (true, None) => {}
+            (false, Some(msg)) => {
+                assert!(msg.contains("[LONGITUDINAL_COEFFICIENTS] PCX1"), "{msg}");
+                assert!(msg.contains("(0, 10]"), "{msg}");
+            }
+            (ok, result) => panic!("PCX1 = {value}: expected ok = {ok}, got {result:?}"),
+        }
+    }
+}
