@@ -96,14 +96,22 @@ impl TableTire {
         &self.loads_n
     }
 
-    /// Fx on the load row `j` at slip `s` (inside the slip range), linear in slip.
+    /// The slip segment holding `s` (inside the slip range): its upper index `i` (1 ≤ i < n)
+    /// and the weight of its upper end, found once for all load rows.
     #[inline]
-    fn row(&self, j: usize, s: f64) -> f64 {
+    fn slip_segment(&self, s: f64) -> (usize, f64) {
         let n = self.slips.len();
         let i = self.slips.partition_point(|&v| v <= s).clamp(1, n - 1);
         let (s0, s1) = (self.slips[i - 1], self.slips[i]);
+        (i, (s - s0) / (s1 - s0))
+    }
+
+    /// Fx on the load row `j` in slip segment `i` at weight `w`, linear in slip.
+    #[inline]
+    fn row(&self, j: usize, (i, w): (usize, f64)) -> f64 {
+        let n = self.slips.len();
         let (f0, f1) = (self.fx_n[j * n + i - 1], self.fx_n[j * n + i]);
-        f0 + (f1 - f0) * (s - s0) / (s1 - s0)
+        f0 + (f1 - f0) * w
     }
 
     /// Slope dFx/dκ on the load row `j` at κ = 0: the segment slope, or the mean of the two
@@ -150,7 +158,8 @@ impl LongitudinalTire for TableTire {
         if s.is_nan() {
             return s;
         }
-        mu_of(input) * self.over_load(fz_of(input), |j| self.row(j, s))
+        let segment = self.slip_segment(s);
+        mu_of(input) * self.over_load(fz_of(input), |j| self.row(j, segment))
     }
 
     fn slip_stiffness_n(&self, input: &TireInput) -> f64 {
