@@ -256,6 +256,20 @@ pub(crate) fn sin_within_pi<const FUSED: bool>(y: f64) -> f64 {
     mul_add::<FUSED>(r * u, estrin::<FUSED, 8>(u, &SIN_COEFFS), r)
 }
 
+/// Cosine of `y` \[rad\] as `sin(π/2 − |y|)`, with π/2 in two parts: to a few units in the
+/// last place for `|y| ≤ π` (the first difference is exact from π/4 on), to a few units of
+/// `ε·|y|` absolute out to 8π, like [`sin_of_product`]. The combined-slip weighting's
+/// `cos(C·atan φ)` of the MF model (`|C·atan φ| ≤ π` for `C = RCX1 ≤ 2`).
+#[inline(always)]
+pub(crate) fn cos<const FUSED: bool>(y: f64) -> f64 {
+    let r = (FRAC_PI_2 - y.abs()) + FRAC_PI_2_LO;
+    if r.abs() <= PI_HI {
+        sin_within_pi::<FUSED>(r)
+    } else {
+        sin_of_product::<FUSED>(1.0, r)
+    }
+}
+
 /// `e^x`; NaN gives NaN, +∞ gives ∞ and −∞ gives 0.
 #[inline(always)]
 pub(crate) fn exp<const FUSED: bool>(x: f64) -> f64 {
@@ -441,6 +455,29 @@ mod tests {
         });
         assert_eq!(sin_within_pi::<false>(0.0), 0.0);
         assert!(sin_within_pi::<false>(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn cos_matches_std_to_a_few_ulp() {
+        both_forms(|fused| {
+            let f: Kernel = if fused { cos::<true> } else { cos::<false> };
+            // Relative on |y| ≤ π away from the zeros at ±π/2 (where π/2 − |y| is exact);
+            // absolute over ±8π.
+            let near = FRAC_PI_2 - 1e-4;
+            let past = FRAC_PI_2 + 1e-4;
+            for (lo, hi) in [(-near, near), (past, PI_HI), (-PI_HI, -past)] {
+                let (worst, at) = worst_ulps(grid(lo, hi, 300_000), f, f64::cos);
+                assert!(worst <= MAX_ULPS, "fused = {fused}: {worst} ulp at {at}");
+            }
+            // Beyond π the rounding of π/2 − |y| counts: absolute, in units of ε·|y|.
+            let worst = grid(-8.0 * PI_HI, 8.0 * PI_HI, 1_000_000)
+                .map(|y| (f(y) - y.cos()).abs() / y.abs().max(1.0))
+                .fold(0.0, f64::max);
+            assert!(worst < 4.0 * f64::EPSILON, "fused = {fused}: {worst:e}");
+        });
+        // cos 0 = sin(π/2) comes out one unit below 1.
+        assert!(ulps(cos::<false>(0.0), 1.0) <= 1);
+        assert!(cos::<false>(f64::NAN).is_nan());
     }
 
     #[test]

@@ -574,12 +574,15 @@ impl MfTire {
     /// registers on the pure-slip path too.
     #[inline(never)]
     fn gxa_combined(&self, kappa: f64, alpha_rad: f64, camber_rad: f64, dfz: f64) -> f64 {
+        // Out of line, so the kernels take their portable form here (a fused form would need
+        // this function compiled for FMA too).
+        const F: bool = kernels::PORTABLE_FUSED;
         // 4.E3 with Vcx > 0
         let alpha_star = alpha_rad.tan();
-        // 4.E54
-        let bxa = (self.rbx1 + self.rbx3 * camber_rad * camber_rad)
-            * (self.rbx2 * kappa).atan().cos()
-            * self.lxal;
+        // 4.E54, with cos(atan u) = 1/√(1 + u²)
+        let u = self.rbx2 * kappa;
+        let bxa =
+            (self.rbx1 + self.rbx3 * camber_rad * camber_rad) / (1.0 + u * u).sqrt() * self.lxal;
         // 4.E55, 4.E56, 4.E57
         let cxa = self.rcx1;
         let exa = (self.rex1 + self.rex2 * dfz).min(1.0);
@@ -588,7 +591,8 @@ impl MfTire {
         let alpha_s = alpha_star + shxa;
         let weight = |x: f64| {
             let bx = bxa * x;
-            (cxa * (bx - exa * (bx - bx.atan())).atan()).cos()
+            let phi = kernels::mul_add::<F>(exa, kernels::atan::<F>(bx), (1.0 - exa) * bx);
+            kernels::cos::<F>(cxa * kernels::atan::<F>(phi))
         };
         // 4.E52, 4.E51
         weight(alpha_s) / weight(shxa)
