@@ -1,14 +1,15 @@
-//! Inline `atan`, `sin` and `exp` for the tire models (D7–D10), accurate to a few units in the
-//! last place and free of library calls, so that one tire evaluation is a straight run of
-//! arithmetic that the processor can overlap with the next one.
+//! Inline `atan`, `sin`, `cos` and `exp` for the tire models (D7–D10), accurate to a few units
+//! in the last place and free of library calls, so that one tire evaluation is a straight run
+//! of arithmetic that the processor can overlap with the next one.
 //!
 //! Each is a polynomial after an exact range reduction:
 //! * `atan(x)`: for `a = |x|` above tan(3π/8), `atan(a) = π/2 + atan(−1/a)`; between tan(π/8)
 //!   and tan(3π/8), `atan(a) = π/4 + atan((a − 1)/(a + 1))` (the reduction of Cephes'
 //!   `atan.c`; odd in x); so `atan(s) = s + s·t·P(t)`, `t = s²`, is needed only on
 //!   `|s| ≤ tan(π/8)`, with `P` of degree 9;
-//! * `sin(y)`: `y = q·π + r`, `|r| ≤ π/2` (Cody–Waite, π in two parts), `sin(y) = (−1)^q·sin(r)`,
-//!   `sin(r) = r + r·u·Q(u)`, `u = r²`, with `Q` of degree 7;
+//! * `sin(y)`: for `|y| ≤ π` reflected above π/2 by `sin(y) = sin(±π − y)`; beyond,
+//!   `y = q·π + r`, `|r| ≤ π/2` (Cody–Waite, π in two parts), `sin(y) = (−1)^q·sin(r)`; then
+//!   `sin(r) = r + r·u·Q(u)`, `u = r²`, with `Q` of degree 7; `cos(y) = sin(π/2 − |y|)`;
 //! * `exp(x)`: `x = (k/64)·ln 2 + r`, `|r| ≤ ln 2/128` (ln 2 in two parts),
 //!   `exp(x) = 2^(k/64)·exp(r)` with `2^(k/64)` from a table of 64 entries and the exponent
 //!   bits, `exp(r) = 1 + r + r²·R(r)` with `R` of degree 3; for `|x| ≤ 1/2` (the MF's
