@@ -8,12 +8,15 @@
 
 mod commands;
 mod measured;
+mod output;
 mod plot;
+mod run_output;
 mod scenario_file;
 mod surfaces;
 mod tire_file;
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::process::ExitCode;
 
 /// hubsim — wheel, tire and road simulation for hub-coupled dynamometer test stands.
@@ -58,12 +61,60 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // A panic is a bug in hubsim, never the user's fault: say so in one line, no backtrace.
+    // A closed pipe ends the process quietly, as it does any Unix filter (`hubsim cycle list |
+    // head -1`): the default action of SIGPIPE, which the Rust runtime turns off.
+    // SAFETY: setting a signal's disposition to its default.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    // A panic is a bug in hubsim, never the user's fault: say so in one line, no backtrace. A
+    // failed print to stdout (a full disk, a closed terminal) is not a bug: it is reported below.
     std::panic::set_hook(Box::new(|info| {
-        eprintln!("internal error (a bug in hubsim, please report it): {info}");
+        if stdout_failure(info.payload()).is_none() {
+            eprintln!("internal error (a bug in hubsim, please report it): {info}");
+        }
     }));
     let cli = Cli::parse();
-    let result = match cli.command {
+    match std::panic::catch_unwind(|| run(cli.command)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            if let Some(stop) = e.downcast_ref::<output::Interrupted>() {
+                eprintln!("stopped: {stop}");
+                return ExitCode::from(output::interrupt_status());
+            }
+            let line = format!("{e:#}").replace('\n', " ");
+            eprintln!("error: {line}");
+            ExitCode::from(2)
+        }
+        Err(payload) => match stdout_failure(payload.as_ref()) {
+            Some(why) => {
+                // Where stderr is the output that failed, this line is lost: the status stays.
+                let _ = writeln!(std::io::stderr(), "error: {why}");
+                ExitCode::from(2)
+            }
+            None => ExitCode::from(101),
+        },
+    }
+}
+
+/// What failed if a panic is the standard library's "failed printing to stdout" or "… to
+/// stderr" (`println!` or `eprintln!` on an output that cannot be written).
+fn stdout_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {
+    let text = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())?;
+    let (stream, why) = text.strip_prefix("failed printing to ")?.split_once(": ")?;
+    let stream = match stream {
+        "stdout" => "standard output",
+        "stderr" => "standard error",
+        _ => return None,
+    };
+    Some(format!("cannot write to {stream}: {why}"))
+}
+
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Run(args) => commands::run::run(args),
         Command::Tire(cmd) => commands::tire::run(cmd),
         Command::Surface(cmd) => commands::surface::run(cmd),
@@ -74,13 +125,5 @@ fn main() -> ExitCode {
         Command::Identify(cmd) => commands::identify::run(cmd),
         Command::Align(args) => commands::align::run(args),
         Command::Loadset(args) => commands::loadset::run(args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            let line = format!("{e:#}").replace('\n', " ");
-            eprintln!("error: {line}");
-            ExitCode::from(2)
-        }
     }
 }

@@ -1,6 +1,6 @@
 //! Line plots as SVG files that a person reads: labelled axes with units, a legend, a grid.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -56,13 +56,12 @@ pub fn write_svg(plot: &LinePlot, path: &Path) -> Result<()> {
     write_svg_with_points(plot, &[], path)
 }
 
-/// Writes the plot with `points` drawn as dots (measured data) under the lines (fits).
+/// Writes the plot with `points` drawn as dots (measured data) under the lines (fits); the file
+/// is whole or absent ([`crate::output::write_atomic`]).
 pub fn write_svg_with_points(plot: &LinePlot, points: &[Series], path: &Path) -> Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let draw = || -> std::result::Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (1000, 650)).into_drawing_area();
+    let mut svg = String::new();
+    let mut draw = || -> std::result::Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::with_string(&mut svg, (1000, 650)).into_drawing_area();
         root.fill(&WHITE)?;
         let (x0, x1) = padded_range(
             plot.series
@@ -122,5 +121,75 @@ pub fn write_svg_with_points(plot: &LinePlot, points: &[Series], path: &Path) ->
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
+    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))?;
+    crate::output::write_atomic(path, svg.as_bytes())
+}
+
+/// Columns a long signal is reduced to for a plot (twice the plot's width in pixels).
+pub const PLOT_COLUMNS: usize = 2000;
+
+/// A signal of a run reduced for a plot as it streams: the run's time span cut into
+/// [`PLOT_COLUMNS`] columns, each keeping its smallest and its largest value (in the order they
+/// came), so a one-sample spike still shows however long the run, and the memory is that of the
+/// columns, not of the run. A column with a single sample keeps it: a run shorter than the
+/// columns is drawn from its samples.
+#[derive(Debug, Clone)]
+pub struct MinMaxSeries {
+    label: String,
+    t0_s: f64,
+    /// Columns per second.
+    scale: f64,
+    columns: Vec<Column>,
+}
+
+/// One column: its extreme samples `(t, y)` (`None`: no sample yet).
+#[derive(Debug, Clone, Copy, Default)]
+struct Column {
+    min: Option<(f64, f64)>,
+    max: Option<(f64, f64)>,
+}
+
+impl MinMaxSeries {
+    /// An empty series for samples from `t0_s` to `t1_s`.
+    pub fn new(label: &str, t0_s: f64, t1_s: f64) -> Self {
+        let span = (t1_s - t0_s).max(1e-9);
+        Self {
+            label: label.to_string(),
+            t0_s,
+            scale: PLOT_COLUMNS as f64 / span,
+            columns: vec![Column::default(); PLOT_COLUMNS],
+        }
+    }
+
+    /// Adds a sample (non-finite values are not drawn).
+    pub fn push(&mut self, t_s: f64, y: f64) {
+        if !y.is_finite() || !t_s.is_finite() {
+            return;
+        }
+        let k = ((t_s - self.t0_s) * self.scale).max(0.0) as usize;
+        let c = &mut self.columns[k.min(PLOT_COLUMNS - 1)];
+        if c.min.map_or(true, |(_, m)| y < m) {
+            c.min = Some((t_s, y));
+        }
+        if c.max.map_or(true, |(_, m)| y > m) {
+            c.max = Some((t_s, y));
+        }
+    }
+
+    /// The points to draw, in time order.
+    pub fn series(&self) -> Series {
+        let mut points = Vec::with_capacity(2 * PLOT_COLUMNS);
+        for c in &self.columns {
+            match (c.min, c.max) {
+                (Some(a), Some(b)) if a.0 == b.0 => points.push(a),
+                (Some(a), Some(b)) if a.0 < b.0 => points.extend([a, b]),
+                (Some(a), Some(b)) => points.extend([b, a]),
+                _ => {}
+            }
+        }
+        Series {
+            label: self.label.clone(),
+            points,
+        }
+    }
 }

@@ -19,12 +19,14 @@ struct Counting;
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
     static COUNT: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
 }
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.with(Cell::get) {
             COUNT.with(|c| c.set(c.get() + 1));
+            BYTES.with(|c| c.set(c.get() + layout.size()));
         }
         unsafe { System.alloc(layout) }
     }
@@ -34,6 +36,7 @@ unsafe impl GlobalAlloc for Counting {
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         if COUNTING.with(Cell::get) {
             COUNT.with(|c| c.set(c.get() + 1));
+            BYTES.with(|c| c.set(c.get() + new_size.saturating_sub(layout.size())));
         }
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -44,6 +47,7 @@ static ALLOCATOR: Counting = Counting;
 
 fn allocations_during(f: impl FnOnce()) -> usize {
     COUNT.with(|c| c.set(0));
+    BYTES.with(|c| c.set(0));
     COUNTING.with(|c| c.set(true));
     f();
     COUNTING.with(|c| c.set(false));
@@ -270,4 +274,85 @@ fn the_eigen_analysis_allocates_nothing() {
     });
     assert_eq!(n, 0, "allocations");
     assert!(out.0.is_some() && out.1[0].abs() > 0.0);
+}
+
+/// The allocations and the bytes they asked for in a streamed run of `duration_s` on `vehicle`
+/// (a tip-in at 1 s, the samples handed to a sink that counts them at every step), and the
+/// samples it gave.
+fn streamed_run_allocations(
+    vehicle: &hubsim_core::mounting::vehicle::MountedVehicle,
+    duration_s: f64,
+) -> ((usize, usize), usize) {
+    use hubsim_core::run::{run_mounting_streaming, Excitation, RunSettings, SampleFlow};
+    use hubsim_core::timeline::{Timeline, TimelineCommand, TimelineEvent};
+    let coast = TimelineCommand {
+        clutch: 1.0,
+        gear: 2,
+        throttle: 0.2,
+        ..TimelineCommand::default()
+    };
+    let tip_in = TimelineEvent {
+        t_s: 1.0,
+        throttle: Some(0.5),
+        brake: None,
+        brake_pressure_bar: None,
+        brake_torque_nm: None,
+        clutch: None,
+        gear: None,
+        ramp_s: 0.0,
+    };
+    let brakes = hubsim_core::brakes::BrakeParams::reference();
+    let timeline = Timeline::new(vec![tip_in], coast, &brakes).expect("valid");
+    let surfaces = CornerSurfaces::uniform(
+        SurfaceLibrary::builtin()
+            .get("dry_asphalt")
+            .unwrap()
+            .surface,
+    );
+    let settings = RunSettings {
+        output_interval_s: 1e-3,
+        ..RunSettings::default()
+    };
+    let mut samples = 0;
+    let n = allocations_during(|| {
+        run_mounting_streaming(
+            vehicle,
+            Excitation::Timeline {
+                timeline: &timeline,
+                duration_s,
+                initial_speed_mps: 30.0 / 3.6,
+            },
+            &surfaces,
+            &hubsim_core::run::SurfaceSchedule::default(),
+            &[],
+            &settings,
+            &mut |_| {
+                samples += 1;
+                SampleFlow::Continue(())
+            },
+        );
+    });
+    ((n, BYTES.with(Cell::get)), samples)
+}
+
+/// Invariant: a streamed run's memory does not grow with its length. Ten times the steps and the
+/// samples, the same allocations of the same bytes (the summary's, the oscillation window's:
+/// none per step or per sample, nothing reserved from the duration), on the road and on the hub
+/// stand.
+#[test]
+fn a_streamed_run_allocates_the_same_however_long_it_runs() {
+    let road = hubsim_core::mounting::vehicle::MountedVehicle::reference().expect("valid");
+    let hub = road
+        .clone()
+        .on_hub(&hubsim_core::mounting::hub::HubStandParams::default())
+        .expect("hub");
+    for (name, vehicle) in [("road", &road), ("hub", &hub)] {
+        let (short, short_samples) = streamed_run_allocations(vehicle, 20.0);
+        let (long, long_samples) = streamed_run_allocations(vehicle, 200.0);
+        assert_eq!(long_samples, 10 * short_samples, "{name}");
+        assert_eq!(
+            long, short,
+            "{name}: (allocations, bytes) over 20 s and 200 s"
+        );
+    }
 }

@@ -20,7 +20,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use hubsim_core::analysis::sensitivity::{Impact, SensitivityRow, SensitivityTable};
-use hubsim_core::analysis::slip_loss::{full_rate, SlipLossAccount, SlipLossRow};
+use hubsim_core::analysis::slip_loss::{full_rate, SlipLossRecorder, SlipLossRow};
 use hubsim_core::tire::{LinearParams, Tire};
 use serde_json::json;
 use std::path::PathBuf;
@@ -339,8 +339,8 @@ fn slip_loss(a: SlipLossArgs) -> Result<()> {
     Ok(())
 }
 
-/// Runs each slip slope's setup (as many at a time as the machine runs threads: each holds its
-/// samples at every step, 0.75 GB over a WLTC) and folds its slip-loss account.
+/// Runs each slip slope's setup (as many at a time as the machine runs threads: each folds its
+/// samples at every step into its slip-loss account as they come) and gives the rows.
 fn slip_loss_rows(setups: &[(f64, Setup)]) -> Result<Vec<SlipLossRow>> {
     let at_once = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut rows = Vec::with_capacity(setups.len());
@@ -360,21 +360,20 @@ fn slip_loss_rows(setups: &[(f64, Setup)]) -> Result<Vec<SlipLossRow>> {
     Ok(rows)
 }
 
-/// One slip slope: the run, and its samples folded into the slip-loss account.
+/// One slip slope: the run, its samples folded into the slip-loss account as it goes.
 fn slip_loss_row(cx: f64, s: &Setup) -> SlipLossRow {
-    let r = s.run();
     // A cycle starts from rest; a timeline's first step from its first sample's speeds.
     let start = s.timeline.is_none().then(|| s.vehicle.initial_state(0.0));
-    let account = SlipLossAccount::of_samples(
-        &s.vehicle,
-        &r.samples,
-        s.settings.output_interval_s,
-        start.as_ref(),
-    );
+    let mut recorder =
+        SlipLossRecorder::new(&s.vehicle, s.settings.output_interval_s, start.as_ref());
+    let r = s.run_streaming(&mut |sample| {
+        recorder.record(sample);
+        hubsim_core::run::SampleFlow::Continue(())
+    });
     let cycle = if s.timeline.is_some() {
         "timeline"
     } else {
         s.cycle.name.as_str()
     };
-    SlipLossRow::new(cx, cycle, &r.summary, &account)
+    SlipLossRow::new(cx, cycle, &r.summary, &recorder.account)
 }

@@ -91,6 +91,8 @@ pub fn run(a: CompareArgs) -> Result<()> {
     let stands = parse_stands(&a.stands)?;
     let scenario = load_scenario(a.scenario.as_deref(), &a.sets)?;
     let setups = build_setups(&scenario, a.scenario.as_deref(), &stands)?;
+    check_memory(&setups)?;
+    crate::output::claim_dir(&a.out, &COMPARE_FILES)?;
     let all = run_each(&setups, &stands)?;
     let title = scenario
         .params
@@ -106,8 +108,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         "files": { "plots": plots },
     });
     let path = a.out.join("compare.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&report)?)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    crate::output::write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
     warn_limits(&all);
     if let Some(fig) = all.iter().find(|fig| fig.result.summary.fault) {
         let s = &fig.result.summary;
@@ -179,6 +180,32 @@ fn run_each(setups: &[Setup], stands: &[Stand]) -> Result<Vec<Figures>> {
         .zip(results)
         .map(|(&st, r)| figures(st, r, dt_out))
         .collect())
+}
+
+/// The files `hubsim compare` writes into its folder (an earlier comparison's are removed first).
+const COMPARE_FILES: [&str; 5] = [
+    "compare.json",
+    "speed.svg",
+    "engine_speed.svg",
+    "engine_torque.svg",
+    "hub_torque_fl.svg",
+];
+
+/// Samples compare may hold in memory, over all its stands (each about 380 bytes: about 1 GB).
+const MAX_SAMPLES_HELD: u64 = 2_500_000;
+
+/// Refuses a comparison whose runs' samples (held to compare them sample by sample) would take
+/// more than [`MAX_SAMPLES_HELD`], before it starts.
+fn check_memory(setups: &[Setup]) -> Result<()> {
+    let held: u64 = setups.iter().map(Setup::recorded_samples).sum();
+    if held > MAX_SAMPLES_HELD {
+        anyhow::bail!(
+            "compare would hold {held} samples of its {} runs in memory, about {:.1} GB (at most {MAX_SAMPLES_HELD}); raise run.output_interval_ms (e.g. `--set run.output_interval_ms=100`) or shorten the run",
+            setups.len(),
+            held as f64 * std::mem::size_of::<Sample>() as f64 / 1e9
+        );
+    }
+    Ok(())
 }
 
 /// Creates `out` and writes one overlay plot of every stand per signal there; returns the files.

@@ -29,6 +29,15 @@ pub fn non_negative_f64(s: &str) -> Result<f64, String> {
     Ok(v)
 }
 
+/// clap value parser: a finite number > 0.
+pub fn positive_f64(s: &str) -> Result<f64, String> {
+    let v = finite_f64(s)?;
+    if v <= 0.0 {
+        return Err(format!("`{s}` must be greater than zero"));
+    }
+    Ok(v)
+}
+
 /// Prints JSON to stdout.
 pub fn print_json(value: &serde_json::Value) -> anyhow::Result<()> {
     println!("{}", serde_json::to_string_pretty(value)?);

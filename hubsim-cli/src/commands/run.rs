@@ -4,7 +4,10 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use hubsim_core::driver::Driver;
 use hubsim_core::mounting::vehicle::MountedVehicle;
-use hubsim_core::run::{run_mounting, Excitation, RunResult, RunSettings, Sample, SurfaceSchedule};
+use hubsim_core::run::{
+    run_mounting_streaming, Excitation, RunOutcome, RunResult, RunSettings, Sample, SampleFlow,
+    SurfaceSchedule,
+};
 use hubsim_core::scenario::Stand;
 use hubsim_core::surface::SurfaceLibrary;
 use hubsim_core::timeline::{corner_indices, Timeline, TimelineCommand};
@@ -12,7 +15,9 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 
 use super::print_json;
-use crate::plot::{write_svg, LinePlot, Series};
+use crate::output::{catch_interrupts, claim_dir, interrupted, write_atomic, Interrupted};
+use crate::plot::{MinMaxSeries, Series, PLOT_COLUMNS};
+use crate::run_output::{check_output_size, RunPlots, TimeseriesWriter, RUN_FILES};
 use crate::scenario_file::{load_scenario, locate, LoadedScenario};
 use crate::tire_file::load_tire_ref;
 
@@ -32,6 +37,10 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
+    /// Largest time series to write [GB]: a longer run, or a finer run.output_interval_ms, is
+    /// refused before it starts, with its size and how to lower it.
+    #[arg(long, default_value_t = 4.0, value_name = "GB", value_parser = super::positive_f64)]
+    max_output_gb: f64,
 }
 
 /// Everything a run needs, built from a scenario.
@@ -59,8 +68,30 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Runs it.
+    /// Runs it, with every sample in memory.
     pub fn run(&self) -> RunResult {
+        RunResult::keeping_samples(|sink| self.run_streaming(sink))
+    }
+
+    /// The time span of the run: its start and end \[s\].
+    pub fn span_s(&self) -> (f64, f64) {
+        match &self.timeline {
+            Some((_, duration_s)) => (0.0, *duration_s),
+            None => (
+                self.cycle.start_s(),
+                self.cycle.start_s() + self.cycle.duration_s(),
+            ),
+        }
+    }
+
+    /// How many samples the run records.
+    pub fn recorded_samples(&self) -> u64 {
+        let (t0, t1) = self.span_s();
+        self.settings.recorded_samples(t1 - t0)
+    }
+
+    /// Runs it, handing each recorded sample to `sink` (which may stop the run).
+    pub fn run_streaming(&self, sink: &mut dyn FnMut(&Sample) -> SampleFlow) -> RunOutcome {
         let excitation = match &self.timeline {
             Some((timeline, duration_s)) => Excitation::Timeline {
                 timeline,
@@ -72,13 +103,14 @@ impl Setup {
                 cycle: &self.cycle,
             },
         };
-        run_mounting(
+        run_mounting_streaming(
             &self.vehicle,
             excitation,
             &self.surfaces,
             &self.schedule,
             &self.load_offsets,
             &self.settings,
+            sink,
         )
     }
 }
@@ -271,98 +303,26 @@ pub fn setup(
     })
 }
 
-/// Writes the time series: the columns of the signal table's time-series section
-/// (`hubsim_core::signals::TIME_SERIES`; the road without the dynos' columns).
-pub fn write_timeseries(samples: &[Sample], stand: Stand, path: &Path) -> Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let header = hubsim_core::signals::time_series_columns(stand == Stand::Road);
-    let n = header.len();
-    w.write_record(&header)?;
-    for s in samples {
-        w.write_record(s.values()[..n].iter().map(|v| format!("{v}")))?;
-    }
-    w.flush()?;
-    Ok(())
-}
-
-/// One signal of the samples against time.
+/// One signal of the samples against time, for a plot: every sample of a short run, the
+/// smallest and largest per plot column of a long one ([`MinMaxSeries`]).
 pub fn series(label: &str, samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Series {
-    Series {
-        label: label.to_string(),
-        points: samples.iter().map(|s| (s.t_s, f(s))).collect(),
-    }
-}
-
-fn write_plots(result: &RunResult, title: &str, stand: Stand, dir: &Path) -> Result<Vec<PathBuf>> {
-    let s = &result.samples;
-    let corners = ["FL", "FR", "RL", "RR"];
-    let mut written = Vec::new();
-    let mut emit = |name: &str, what: &str, y_label: &str, series: Vec<Series>| -> Result<()> {
-        let plot = LinePlot {
-            title: &format!("{title}: {what}"),
-            x_label: "time [s]",
-            y_label,
-            series,
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        return Series {
+            label: label.to_string(),
+            points: vec![],
         };
-        let path = dir.join(name);
-        write_svg(&plot, &path)?;
-        written.push(path);
-        Ok(())
     };
-    emit(
-        "speed.svg",
-        "vehicle speed",
-        "speed [km/h]",
-        vec![
-            series("target", s, |x| x.v_target_kmh),
-            series("vehicle", s, |x| x.v_kmh),
-        ],
-    )?;
-    emit(
-        "engine_speed.svg",
-        "engine speed",
-        "engine speed [rpm]",
-        vec![series("engine", s, |x| x.engine_rpm)],
-    )?;
-    emit(
-        "engine_torque.svg",
-        "engine torque",
-        "engine torque [N·m]",
-        vec![series("engine", s, |x| x.engine_torque_nm)],
-    )?;
-    emit(
-        "slip.svg",
-        "transient slip per wheel",
-        "slip κ' [-]",
-        (0..4)
-            .map(|i| series(corners[i], s, |x| x.slip[i]))
-            .collect(),
-    )?;
-    if stand == Stand::Hub {
-        let mut dyno = vec![];
-        for (i, corner) in corners.iter().enumerate().take(2) {
-            dyno.push(series(&format!("{corner} set-point"), s, |x| {
-                x.dyno_setpoint_rpm[i]
-            }));
-            dyno.push(series(&format!("{corner} rotor"), s, |x| x.dyno_rpm[i]));
-        }
-        emit(
-            "dyno_speed.svg",
-            "front dynos, set-point and rotor speed",
-            "speed [rpm]",
-            dyno,
-        )?;
-        emit(
-            "dyno_tracking_error.svg",
-            "virtual wheel less rotor speed",
-            "tracking error [rpm]",
-            (0..4)
-                .map(|i| series(corners[i], s, |x| x.dyno_tracking_error_rpm[i]))
-                .collect(),
-        )?;
+    if samples.len() <= PLOT_COLUMNS {
+        return Series {
+            label: label.to_string(),
+            points: samples.iter().map(|s| (s.t_s, f(s))).collect(),
+        };
     }
-    Ok(written)
+    let mut reduced = MinMaxSeries::new(label, first.t_s, last.t_s);
+    for s in samples {
+        reduced.push(s.t_s, f(s));
+    }
+    reduced.series()
 }
 
 /// Warns about the dynos' sustained oscillations (the oscillation watch): a fault of the stand.
@@ -397,19 +357,50 @@ pub fn warn_limit_events(events: &[hubsim_core::run::DynoLimitEvent]) {
     }
 }
 
-/// Runs `hubsim run`.
+/// Runs `hubsim run`: the time series streamed to its file as the run goes, the plots from a
+/// copy reduced per column, every file whole or absent; SIGINT or SIGTERM stop the run at the
+/// next sample and keep what is complete.
 pub fn run(a: RunArgs) -> Result<()> {
     let scenario = load_scenario(a.scenario.as_deref(), &a.sets)?;
     let setup = setup(&scenario, a.scenario.as_deref(), &Overrides::default())?;
-    let started = std::time::Instant::now();
-    let result = setup.run();
-    let wall_s = started.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let columns = hubsim_core::signals::time_series_columns(setup.stand == Stand::Road).len();
+    check_output_size(
+        setup.recorded_samples(),
+        columns,
+        scenario.params.run.output_interval_ms,
+        &a.out,
+        a.max_output_gb,
+    )?;
+    claim_dir(&a.out, &RUN_FILES)?;
     let ts = a.out.join("timeseries.csv");
-    write_timeseries(&result.samples, setup.stand, &ts)?;
+    let mut writer = TimeseriesWriter::create(&ts, setup.stand)?;
+    let (t0, t1) = setup.span_s();
+    let mut plots = RunPlots::new(setup.stand, t0, t1);
+    catch_interrupts();
+    let mut write_error = None;
+    let started = std::time::Instant::now();
+    let result = setup.run_streaming(&mut |s: &Sample| {
+        if let Err(e) = writer.write(s) {
+            write_error = Some(e);
+            return SampleFlow::Break(());
+        }
+        plots.push(s);
+        match interrupted() {
+            Some(_) => SampleFlow::Break(()),
+            None => SampleFlow::Continue(()),
+        }
+    });
+    let wall_s = started.elapsed().as_secs_f64();
+    if let Some(e) = write_error {
+        // The writer is dropped uncommitted: its temporary file goes with it.
+        return Err(e).with_context(|| format!("cannot write {}", ts.display()));
+    }
+    let rows = writer.rows;
+    writer.commit()?;
     let title = scenario.params.name.clone().unwrap_or_else(|| "run".into());
-    let plots = write_plots(&result, &title, setup.stand, &a.out)?;
+    let complete =
+        |e: anyhow::Error| anyhow::anyhow!("{e:#}; the time series {} is complete", ts.display());
+    let plots = plots.write(&title, &a.out).map_err(complete)?;
     let s = &result.summary;
     let summary = json!({
         "scenario": scenario.source,
@@ -440,6 +431,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         "dyno_oscillations": s.dyno_oscillations,
         "controller_rejected_measurements": s.controller_rejected_measurements,
         "controller_ramped_down": s.controller_ramped_down,
+        "interrupted_by": interrupted(),
+        "stopped_at_s": s.stopped_at_s,
         "wall_time_s": wall_s,
         "real_time_factor": s.duration_s / wall_s.max(1e-9),
         "files": {
@@ -448,8 +441,24 @@ pub fn run(a: RunArgs) -> Result<()> {
         },
     });
     let summary_path = a.out.join("summary.json");
-    std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("cannot write {}", summary_path.display()))?;
+    write_atomic(
+        &summary_path,
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )
+    .map_err(complete)?;
+    if let (Some(signal), Some(t_s)) = (interrupted(), s.stopped_at_s) {
+        return Err(Interrupted {
+            message: format!(
+                "interrupted by {signal}: the run stopped at t = {t_s:.3} s of {:.1} s; {} ({rows} rows), {} and {} plots in {} are complete up to then",
+                t1 - t0,
+                ts.display(),
+                summary_path.display(),
+                plots.len(),
+                a.out.display()
+            ),
+        }
+        .into());
+    }
     if s.fault {
         bail!(
             "the simulation diverged: {} left its physical bounds at t = {:.3} s (the state is frozen there; the outputs up to then are in {}); a step beyond the stability of the parameters or an unstable loop — check the parameters changed from the defaults",

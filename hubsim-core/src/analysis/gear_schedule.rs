@@ -11,19 +11,47 @@ use crate::cycle::DriveCycle;
 use crate::error::Result;
 use crate::run::Sample;
 
-/// The gear engaged at `t_s` in `samples` (ordered by time): the sample's at or after `t_s`
-/// (the last one beyond the end).
-fn gear_at(samples: &[Sample], t_s: f64) -> u8 {
-    let k = samples.partition_point(|s| s.t_s < t_s);
-    samples.get(k).or(samples.last()).map_or(0, |s| s.gear)
+/// The gears a run drove in, as runs of samples in one gear (kept as the run streams its
+/// samples: a few hundred entries over a cycle, not a sample each).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GearRuns {
+    /// Each run's gear and the time of its last sample \[s\], in order.
+    runs: Vec<(f64, u8)>,
 }
 
-/// The gear for the trace's segment from `t0_s` to `t1_s`: the one engaged at its middle, or,
-/// if the gearbox was between gears (or in neutral) then, the one engaged at its end.
-fn segment_gear(samples: &[Sample], t0_s: f64, t1_s: f64) -> u8 {
-    match gear_at(samples, 0.5 * (t0_s + t1_s)) {
-        0 => gear_at(samples, t1_s),
-        g => g,
+impl GearRuns {
+    /// The runs of `samples` (ordered by time).
+    pub fn of_samples(samples: &[Sample]) -> Self {
+        let mut runs = Self::default();
+        for s in samples {
+            runs.record(s);
+        }
+        runs
+    }
+
+    /// Adds the next sample.
+    pub fn record(&mut self, s: &Sample) {
+        match self.runs.last_mut() {
+            Some((t_end_s, gear)) if *gear == s.gear => *t_end_s = s.t_s,
+            _ => self.runs.push((s.t_s, s.gear)),
+        }
+    }
+
+    /// The gear engaged at `t_s`: the one of the first sample at or after `t_s` (the last
+    /// one's beyond the end; 0 without samples).
+    fn gear_at(&self, t_s: f64) -> u8 {
+        let k = self.runs.partition_point(|&(t_end_s, _)| t_end_s < t_s);
+        self.runs.get(k).or(self.runs.last()).map_or(0, |&(_, g)| g)
+    }
+
+    /// The gear for the trace's segment from `t0_s` to `t1_s`: the one engaged at its
+    /// middle, or, if the gearbox was between gears (or in neutral) then, the one engaged at
+    /// its end.
+    fn segment_gear(&self, t0_s: f64, t1_s: f64) -> u8 {
+        match self.gear_at(0.5 * (t0_s + t1_s)) {
+            0 => self.gear_at(t1_s),
+            g => g,
+        }
     }
 }
 
@@ -56,6 +84,11 @@ fn segment_gear(samples: &[Sample], t0_s: f64, t1_s: f64) -> u8 {
 /// # Ok::<(), hubsim_core::Error>(())
 /// ```
 pub fn with_gears_of_run(cycle: &DriveCycle, samples: &[Sample]) -> Result<DriveCycle> {
+    with_gears(cycle, &GearRuns::of_samples(samples))
+}
+
+/// `cycle` with the gears of `gears` prescribed, as [`with_gears_of_run`] does.
+pub fn with_gears(cycle: &DriveCycle, gears: &GearRuns) -> Result<DriveCycle> {
     let points: Vec<(f64, f64)> = cycle.samples().collect();
     let mut csv = String::with_capacity(32 * points.len());
     csv.push_str(if cycle.has_grade() {
@@ -65,7 +98,7 @@ pub fn with_gears_of_run(cycle: &DriveCycle, samples: &[Sample]) -> Result<Drive
     });
     for (k, &(t_s, v_mps)) in points.iter().enumerate() {
         let t_next = points.get(k + 1).map_or(t_s, |p| p.0);
-        let gear = segment_gear(samples, t_s, t_next);
+        let gear = gears.segment_gear(t_s, t_next);
         csv.push_str(&format!("{t_s},{v_mps},{gear}"));
         if cycle.has_grade() {
             csv.push_str(&format!(",{}", 100.0 * cycle.grade_at(t_s).tan()));

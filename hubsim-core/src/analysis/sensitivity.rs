@@ -21,15 +21,17 @@
 //! accelerates, over the base run's inertial work `(TM + m_r)·a·v` there); the cycle figure is
 //! the driven axle's revolutions.
 
-use crate::analysis::gear_schedule::with_gears_of_run;
+use crate::analysis::gear_schedule::{with_gears, GearRuns};
 use crate::analysis::sensitivity_table::{assemble, BaseVehicle, Figures, Runs};
-use crate::analysis::slip_loss::{full_rate, SlipLossAccount};
+use crate::analysis::slip_loss::{full_rate, SlipLossRecorder};
 use crate::cycle::DriveCycle;
 use crate::driver::DriverParams;
 use crate::error::{Error, Result};
 use crate::mounting::vehicle::MountedVehicle;
 use crate::procedures::coastdown::{coastdown_trace, rows_of_trace};
-use crate::run::{run_cycle, RunResult, RunSettings, Sample};
+use crate::run::{
+    run_mounting_streaming, Excitation, RunSettings, Sample, SampleFlow, SurfaceSchedule,
+};
 use crate::surface::CornerSurfaces;
 use crate::tire::{LinearParams, Tire};
 
@@ -62,39 +64,62 @@ struct Context<'a> {
     m_eff_kg: f64,
 }
 
-/// The cycle figures of a run's samples, each held for `h` seconds.
-fn cycle_figures(
-    v: &MountedVehicle,
-    cycle: &DriveCycle,
-    r: &RunResult,
+/// The cycle figures as a run streams its samples, each held for `h` seconds.
+struct FiguresRecorder<'a> {
+    cycle: &'a DriveCycle,
     h: f64,
-    m_eff: f64,
-) -> Figures {
-    let n = r.samples.len().max(1) as f64;
-    let axle = if v.drive().drives_axle(0) { 0 } else { 2 };
-    let mut f = Figures {
-        distance_m: r.summary.distance_m,
-        ..Figures::default()
-    };
-    let mut in_gear = 0.0;
-    for s in &r.samples {
-        f.rpm += s.engine_rpm / n;
-        if s.gear > 0 && s.clutch >= 0.999 && s.v_kmh > 1.0 {
-            f.rpm_in_gear += s.engine_rpm;
-            in_gear += 1.0;
-        }
-        f.torque_nm += s.engine_torque_nm / n;
-        let omega_e = s.engine_rpm * std::f64::consts::PI / 30.0;
-        f.engine_energy_j += (s.engine_torque_nm * omega_e).max(0.0) * h;
-        f.revolutions += 0.5 * (s.wheel_rpm[axle] + s.wheel_rpm[axle + 1]) / 60.0 * h;
-        let a_trace = cycle.acceleration_at(s.t_s - 0.5 * h);
-        if a_trace > 0.0 {
-            f.acceleration_work_j += hub_power_w(s) * h;
-            f.inertial_work_j += m_eff * a_trace * s.v_kmh / 3.6 * h;
+    m_eff_kg: f64,
+    /// The driven axle's first corner.
+    axle: usize,
+    figures: Figures,
+    samples: f64,
+    in_gear: f64,
+}
+
+impl<'a> FiguresRecorder<'a> {
+    fn new(v: &MountedVehicle, cycle: &'a DriveCycle, h: f64, m_eff_kg: f64) -> Self {
+        Self {
+            cycle,
+            h,
+            m_eff_kg,
+            axle: if v.drive().drives_axle(0) { 0 } else { 2 },
+            figures: Figures::default(),
+            samples: 0.0,
+            in_gear: 0.0,
         }
     }
-    f.rpm_in_gear /= f64::max(in_gear, 1.0);
-    f
+
+    fn record(&mut self, s: &Sample) {
+        let (f, h) = (&mut self.figures, self.h);
+        self.samples += 1.0;
+        f.rpm += s.engine_rpm;
+        if s.gear > 0 && s.clutch >= 0.999 && s.v_kmh > 1.0 {
+            f.rpm_in_gear += s.engine_rpm;
+            self.in_gear += 1.0;
+        }
+        f.torque_nm += s.engine_torque_nm;
+        let omega_e = s.engine_rpm * std::f64::consts::PI / 30.0;
+        f.engine_energy_j += (s.engine_torque_nm * omega_e).max(0.0) * h;
+        let axle = self.axle;
+        f.revolutions += 0.5 * (s.wheel_rpm[axle] + s.wheel_rpm[axle + 1]) / 60.0 * h;
+        let a_trace = self.cycle.acceleration_at(s.t_s - 0.5 * h);
+        if a_trace > 0.0 {
+            f.acceleration_work_j += hub_power_w(s) * h;
+            f.inertial_work_j += self.m_eff_kg * a_trace * s.v_kmh / 3.6 * h;
+        }
+    }
+
+    /// The figures: the sums made means, with the run's distance.
+    fn finish(self, distance_m: f64) -> Figures {
+        let n = self.samples.max(1.0);
+        Figures {
+            distance_m,
+            rpm: self.figures.rpm / n,
+            torque_nm: self.figures.torque_nm / n,
+            rpm_in_gear: self.figures.rpm_in_gear / self.in_gear.max(1.0),
+            ..self.figures
+        }
+    }
 }
 
 /// `Σ T_hub·ω` of a sample \[W\].
@@ -109,13 +134,33 @@ fn hub_power_w(s: &Sample) -> f64 {
 fn figures(job: &Job, ctx: &Context) -> Result<Done> {
     let settings = full_rate(ctx.settings);
     let robot = job.vehicle.robot(ctx.driver)?;
-    let r = run_cycle(job.vehicle, &robot, job.cycle, ctx.surfaces, &settings);
     let h = settings.output_interval_s;
-    let mut f = cycle_figures(job.vehicle, job.cycle, &r, h, ctx.m_eff_kg);
+    let start = job.vehicle.initial_state(0.0);
+    let mut figures = FiguresRecorder::new(job.vehicle, job.cycle, h, ctx.m_eff_kg);
+    let mut slip = SlipLossRecorder::new(job.vehicle, h, Some(&start));
+    let mut gears = GearRuns::default();
+    let outcome = run_mounting_streaming(
+        job.vehicle,
+        Excitation::Cycle {
+            driver: &robot,
+            cycle: job.cycle,
+        },
+        ctx.surfaces,
+        &SurfaceSchedule::default(),
+        &[],
+        &settings,
+        &mut |s: &Sample| {
+            figures.record(s);
+            if job.slip_account {
+                slip.record(s);
+            }
+            gears.record(s);
+            SampleFlow::Continue(())
+        },
+    );
+    let mut f = figures.finish(outcome.summary.distance_m);
     if job.slip_account {
-        let start = job.vehicle.initial_state(0.0);
-        let account = SlipLossAccount::of_samples(job.vehicle, &r.samples, h, Some(&start));
-        f.traction_slip_loss_pct = Some(account.traction_slip_loss_pct());
+        f.traction_slip_loss_pct = Some(slip.account.traction_slip_loss_pct());
     }
     if job.coastdown {
         let trace = coastdown_trace(job.vehicle, ctx.surfaces, 130.0, 0.0, ctx.settings.dt_s);
@@ -124,13 +169,13 @@ fn figures(job: &Job, ctx: &Context) -> Result<Done> {
     let geared = if job.cycle.has_gears() {
         None
     } else {
-        Some(with_gears_of_run(job.cycle, &r.samples)?)
+        Some(with_gears(job.cycle, &gears)?)
     };
     Ok(Done { figures: f, geared })
 }
 
 /// Runs the jobs in parallel threads, as many at a time as the machine runs in parallel (each
-/// holds its samples at every step: 0.75 GB over a WLTC).
+/// streams its samples into its figures: a few MB each).
 fn run_jobs(jobs: &[Job], ctx: &Context) -> Result<Vec<Done>> {
     let at_once = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut done = Vec::with_capacity(jobs.len());

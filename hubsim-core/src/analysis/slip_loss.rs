@@ -30,7 +30,10 @@ use crate::cycle::DriveCycle;
 use crate::driver::Driver;
 use crate::mounting::vehicle::{MountedState, MountedVehicle};
 use crate::mounting::Ground;
-use crate::run::{run_cycle, RunSettings, RunSummary, Sample};
+use crate::run::{
+    run_mounting_streaming, Excitation, RunSettings, RunSummary, Sample, SampleFlow,
+    SurfaceSchedule,
+};
 use crate::surface::CornerSurfaces;
 use crate::units::rpm_to_radps;
 
@@ -168,19 +171,11 @@ impl SlipLossAccount {
         interval_s: f64,
         start: Option<&MountedState>,
     ) -> Self {
-        let view = ContactView::of(vehicle);
-        let mut account = Self::default();
-        let Some(first) = samples.first() else {
-            return account;
-        };
-        let mut from = match start {
-            Some(state) => ContactSpeeds::of_state(&view, state),
-            None => ContactSpeeds::of(&view, first),
-        };
+        let mut recorder = SlipLossRecorder::new(vehicle, interval_s, start);
         for s in samples {
-            from = account.observe(&view, &from, s, interval_s);
+            recorder.record(s);
         }
-        account
+        recorder.account
     }
 
     /// Everything the contact dissipated \[J\].
@@ -199,8 +194,46 @@ impl SlipLossAccount {
     }
 }
 
-/// `settings` with samples at every integration step, as [`SlipLossAccount::of_samples`] wants
-/// them (a WLTC's 1.8 million samples take about 0.75 GB).
+/// The account kept as a run streams its samples (see
+/// [`crate::run::run_mounting_streaming`]): the same figures as
+/// [`SlipLossAccount::of_samples`] without holding the samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipLossRecorder {
+    view: ContactView,
+    /// The speeds at the start of the next step (`None` before the first sample without a
+    /// start state).
+    from: Option<ContactSpeeds>,
+    interval_s: f64,
+    /// The account so far.
+    pub account: SlipLossAccount,
+}
+
+impl SlipLossRecorder {
+    /// A recorder for samples `interval_s` apart, the first step starting from the speeds of
+    /// `start` (`None`: from the first sample's own).
+    pub fn new(vehicle: &MountedVehicle, interval_s: f64, start: Option<&MountedState>) -> Self {
+        let view = ContactView::of(vehicle);
+        Self {
+            view,
+            from: start.map(|state| ContactSpeeds::of_state(&view, state)),
+            interval_s,
+            account: SlipLossAccount::default(),
+        }
+    }
+
+    /// Adds the step that ends in sample `s`.
+    pub fn record(&mut self, s: &Sample) {
+        let from = match self.from {
+            Some(from) => from,
+            None => ContactSpeeds::of(&self.view, s),
+        };
+        self.from = Some(self.account.observe(&self.view, &from, s, self.interval_s));
+    }
+}
+
+/// `settings` with samples at every integration step, as [`SlipLossAccount::of_samples`] and
+/// [`SlipLossRecorder`] want them (a WLTC's 1.8 million samples: stream them, in memory they
+/// take about 0.75 GB).
 pub fn full_rate(settings: &RunSettings) -> RunSettings {
     RunSettings {
         output_interval_s: settings.dt_s,
@@ -346,13 +379,19 @@ pub fn slip_loss_over_cycle(
     settings: &RunSettings,
 ) -> (RunSummary, SlipLossAccount) {
     let settings = full_rate(settings);
-    let r = run_cycle(vehicle, driver, cycle, surfaces, &settings);
     let start = vehicle.initial_state(0.0);
-    let account = SlipLossAccount::of_samples(
+    let mut recorder = SlipLossRecorder::new(vehicle, settings.output_interval_s, Some(&start));
+    let outcome = run_mounting_streaming(
         vehicle,
-        &r.samples,
-        settings.output_interval_s,
-        Some(&start),
+        Excitation::Cycle { driver, cycle },
+        surfaces,
+        &SurfaceSchedule::default(),
+        &[],
+        &settings,
+        &mut |s: &Sample| {
+            recorder.record(s);
+            SampleFlow::Continue(())
+        },
     );
-    (r.summary, account)
+    (outcome.summary, recorder.account)
 }

@@ -84,7 +84,21 @@ impl Default for RunSettings {
     }
 }
 
-/// What a run produced.
+impl RunSettings {
+    /// Steps between recorded samples.
+    pub fn record_every(&self) -> usize {
+        ((self.output_interval_s / self.dt_s).round() as usize).max(1)
+    }
+
+    /// How many samples a run of `duration_s` records (the first step's, then one every
+    /// [`RunSettings::record_every`] steps).
+    pub fn recorded_samples(&self, duration_s: f64) -> u64 {
+        let steps = (duration_s / self.dt_s).round() as u64;
+        steps.div_ceil(self.record_every() as u64)
+    }
+}
+
+/// What a run produced, with every recorded sample in memory ([`run_mounting`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
     /// Recorded samples.
@@ -94,6 +108,19 @@ pub struct RunResult {
     /// State at the end.
     pub final_state: MountedState,
 }
+
+/// What a streamed run produced ([`run_mounting_streaming`]): the samples went to the sink.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// Summary.
+    pub summary: RunSummary,
+    /// State at the end.
+    pub final_state: MountedState,
+}
+
+/// What the sink of a streamed run says after each sample: go on, or stop the run here (an
+/// operator's interrupt, an output that cannot be written).
+pub type SampleFlow = std::ops::ControlFlow<()>;
 
 /// The summary of a run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -149,6 +176,9 @@ pub struct RunSummary {
     pub controller_rejected_measurements: u64,
     /// Hub stand: the controller ramped the dynos down after a measurement fault.
     pub controller_ramped_down: bool,
+    /// The time at which the sample sink stopped the run before its end \[s\] (`None`: the run
+    /// went to its end).
+    pub stopped_at_s: Option<f64>,
 }
 
 /// What drives the vehicle.
@@ -315,7 +345,9 @@ impl<'a> Commands<'a> {
     }
 }
 
-/// Runs the road mounting under an excitation, with surface changes and load offsets.
+/// Runs the mounting under an excitation, with surface changes and load offsets, and keeps
+/// every recorded sample in memory (for short runs and tests; a long run streams its samples
+/// with [`run_mounting_streaming`]).
 pub fn run_mounting(
     vehicle: &MountedVehicle,
     excitation: Excitation,
@@ -324,6 +356,50 @@ pub fn run_mounting(
     load_offsets: &[LoadOffsetChange],
     settings: &RunSettings,
 ) -> RunResult {
+    RunResult::keeping_samples(|sink| {
+        run_mounting_streaming(
+            vehicle,
+            excitation,
+            surfaces,
+            schedule,
+            load_offsets,
+            settings,
+            sink,
+        )
+    })
+}
+
+impl RunResult {
+    /// Makes a streamed run (`run`, given the sink) with a sink that keeps every sample.
+    pub fn keeping_samples(
+        run: impl FnOnce(&mut dyn FnMut(&Sample) -> SampleFlow) -> RunOutcome,
+    ) -> Self {
+        let mut samples = Vec::new();
+        let outcome = run(&mut |s: &Sample| {
+            samples.push(*s);
+            SampleFlow::Continue(())
+        });
+        Self {
+            samples,
+            summary: outcome.summary,
+            final_state: outcome.final_state,
+        }
+    }
+}
+
+/// Runs the mounting under an excitation and hands each recorded sample to `sink` as the run
+/// goes (every `settings.output_interval_s`): the run itself holds no samples, so its memory
+/// does not grow with its length. The sink may stop the run ([`SampleFlow::Break`]); the
+/// summary then covers the time run and says when it stopped ([`RunSummary::stopped_at_s`]).
+pub fn run_mounting_streaming(
+    vehicle: &MountedVehicle,
+    excitation: Excitation,
+    surfaces: &CornerSurfaces,
+    schedule: &SurfaceSchedule,
+    load_offsets: &[LoadOffsetChange],
+    settings: &RunSettings,
+    sink: &mut dyn FnMut(&Sample) -> SampleFlow,
+) -> RunOutcome {
     let dt = settings.dt_s;
     let steps = (excitation.duration_s() / dt).round() as usize;
     let t0 = match excitation {
@@ -333,7 +409,8 @@ pub fn run_mounting(
     let mut state = excitation.initial_state(vehicle);
     let mut conditions = Conditions::new(surfaces, schedule, load_offsets);
     let mut commands = Commands::new(excitation);
-    let mut recorders = Recorders::new(vehicle, excitation, settings, steps);
+    let mut recorders = Recorders::new(vehicle, excitation, settings);
+    let mut taken = steps;
     for k in 0..steps {
         let t = t0 + k as f64 * dt;
         conditions.advance(t - t0, state.chassis.x_m);
@@ -341,9 +418,15 @@ pub fn run_mounting(
         let e_before = state.energy.engine_work_j;
         let sig = vehicle.step(&mut state, &command.cmd, &conditions.surfaces, dt);
         let v_target_end = commands.advance_target(t, dt);
-        recorders.observe(k, t, &state, &sig, &command, v_target_end, e_before);
+        let sample = recorders.observe(k, t, &state, &sig, &command, v_target_end, e_before);
+        if let Some(sample) = sample {
+            if sink(&sample).is_break() {
+                taken = k + 1;
+                break;
+            }
+        }
     }
-    recorders.finish(vehicle, state, steps)
+    recorders.finish(vehicle, state, taken, taken < steps)
 }
 
 /// What a run keeps as it goes (kept apart from the stepping).
@@ -352,7 +435,6 @@ struct Recorders<'a> {
     settings: RunSettings,
     /// Record every this many steps.
     every: usize,
-    samples: Vec<Sample>,
     trace: TraceCheck,
     limits: LimitLog,
     oscillations: OscillationWatch,
@@ -360,23 +442,17 @@ struct Recorders<'a> {
     tracking_max_rpm: f64,
     max_abs_slip: f64,
     engine_positive_j: f64,
-    /// Full-rate hub torque for the oscillation analysis of timeline runs (preallocated).
-    hub_trace: Vec<f64>,
+    /// Full-rate front hub torque for the oscillation analysis of a timeline run, over the
+    /// window after its last event.
+    hub_window: HubWindow,
 }
 
 impl<'a> Recorders<'a> {
-    fn new(
-        vehicle: &MountedVehicle,
-        excitation: Excitation<'a>,
-        settings: &RunSettings,
-        steps: usize,
-    ) -> Self {
-        let every = ((settings.output_interval_s / settings.dt_s).round() as usize).max(1);
+    fn new(vehicle: &MountedVehicle, excitation: Excitation<'a>, settings: &RunSettings) -> Self {
         Self {
             excitation,
             settings: *settings,
-            every,
-            samples: Vec::with_capacity(steps / every + 2),
+            every: settings.record_every(),
             trace: TraceCheck::default(),
             limits: LimitLog::default(),
             oscillations: OscillationWatch::new(settings.dt_s),
@@ -384,15 +460,13 @@ impl<'a> Recorders<'a> {
             tracking_max_rpm: 0.0,
             max_abs_slip: 0.0,
             engine_positive_j: 0.0,
-            hub_trace: match excitation {
-                Excitation::Timeline { .. } => Vec::with_capacity(steps),
-                Excitation::Cycle { .. } => Vec::new(),
-            },
+            hub_window: HubWindow::new(excitation, settings.dt_s),
         }
     }
 
     /// Observes step `k` (from `t_s`): the state after it, its signals and commands, the trace's
-    /// speed at its end, the engine's work before it.
+    /// speed at its end, the engine's work before it. Gives the step's sample when it is one to
+    /// record.
     #[allow(clippy::too_many_arguments)]
     fn observe(
         &mut self,
@@ -403,13 +477,11 @@ impl<'a> Recorders<'a> {
         command: &StepCommand,
         v_target_end_mps: f64,
         engine_work_before_j: f64,
-    ) {
+    ) -> Option<Sample> {
         let dt = self.settings.dt_s;
         self.engine_positive_j += (state.energy.engine_work_j - engine_work_before_j).max(0.0);
-        if matches!(self.excitation, Excitation::Timeline { .. }) {
-            self.hub_trace
-                .push(sig.hub_torque_nm[0] + sig.hub_torque_nm[2]);
-        }
+        self.hub_window
+            .observe(k, sig.hub_torque_nm[0] + sig.hub_torque_nm[2]);
         let mut tracking_rpm = [0.0; 4];
         if self.on_hub {
             self.limits.record(state.chassis.t_s, &sig.dyno.limits);
@@ -441,14 +513,18 @@ impl<'a> Recorders<'a> {
                 sig.engine.throttle >= 0.999,
             );
         }
-        if k % self.every == 0 {
-            self.samples
-                .push(sample(state, sig, command, v_target_end_mps, tracking_rpm));
-        }
+        (k % self.every == 0).then(|| sample(state, sig, command, v_target_end_mps, tracking_rpm))
     }
 
-    /// The result: the samples, the summary and the final state.
-    fn finish(self, vehicle: &MountedVehicle, state: MountedState, steps: usize) -> RunResult {
+    /// The outcome: the summary and the final state, after `steps` steps (`stopped`: the sink
+    /// stopped the run there).
+    fn finish(
+        self,
+        vehicle: &MountedVehicle,
+        state: MountedState,
+        steps: usize,
+        stopped: bool,
+    ) -> RunOutcome {
         let oscillation = self.oscillation();
         let residual = state.energy.residual_j(
             vehicle.kinetic_energy_j(&state),
@@ -492,9 +568,9 @@ impl<'a> Recorders<'a> {
             dyno_oscillations: self.oscillations.finish(state.chassis.t_s),
             controller_rejected_measurements: controller.faults.fault_count,
             controller_ramped_down: controller.faults.ramping_down,
+            stopped_at_s: stopped.then_some(state.chassis.t_s),
         };
-        RunResult {
-            samples: self.samples,
+        RunOutcome {
             summary,
             final_state: state,
         }
@@ -504,17 +580,81 @@ impl<'a> Recorders<'a> {
     /// at the very start), reported only when it is a clear decaying oscillation (≥ 4 extrema,
     /// 0 < ζ < 1).
     fn oscillation(&self) -> Option<crate::analysis::oscillation::Oscillation> {
-        let Excitation::Timeline { timeline, .. } = self.excitation else {
-            return None;
-        };
+        let w = &self.hub_window;
+        let t_event = w.t_event_s?;
         let dt = self.settings.dt_s;
-        let t_event = timeline.excitation_times_s().filter(|&t| t > 0.0).last()?;
-        let end = ((t_event + 1.5) / dt) as usize;
-        let trace = &self.hub_trace[..end.min(self.hub_trace.len())];
-        let t: Vec<f64> = (0..trace.len()).map(|k| (k + 1) as f64 * dt).collect();
-        let swing = trace.iter().fold(0.0f64, |m, x| m.max(x.abs())) * 0.01;
-        crate::analysis::oscillation::damped_oscillation(&t, trace, t_event, 8, swing.max(0.5))
-            .filter(|o| o.extrema >= 4 && o.damping_ratio > 0.0 && o.damping_ratio < 1.0)
+        let t: Vec<f64> = (0..w.torque_nm.len())
+            .map(|i| (w.first_step + i + 1) as f64 * dt)
+            .collect();
+        let peak = w
+            .torque_nm
+            .iter()
+            .fold(w.peak_before_nm, |m, x| m.max(x.abs()));
+        let swing = peak * 0.01;
+        crate::analysis::oscillation::damped_oscillation(
+            &t,
+            &w.torque_nm,
+            t_event,
+            8,
+            swing.max(0.5),
+        )
+        .filter(|o| o.extrema >= 4 && o.damping_ratio > 0.0 && o.damping_ratio < 1.0)
+    }
+}
+
+/// The front hub torque at every step of the window the oscillation analysis reads: from just
+/// before a timeline's last throttle or clutch event to 1.5 s after it, with the largest
+/// |torque| before the window (the analysis scales its swing threshold by the largest of the
+/// whole run so far). Bounded by the window, not the run.
+struct HubWindow {
+    /// The last event after the start \[s\] (`None`: a cycle, or a timeline without one).
+    t_event_s: Option<f64>,
+    /// The first step kept.
+    first_step: usize,
+    /// The step after the last one kept.
+    end_step: usize,
+    /// Largest |torque| of the steps before the window [N·m].
+    peak_before_nm: f64,
+    /// The torque of the steps kept [N·m].
+    torque_nm: Vec<f64>,
+}
+
+impl HubWindow {
+    fn new(excitation: Excitation, dt_s: f64) -> Self {
+        let t_event_s = match excitation {
+            Excitation::Timeline { timeline, .. } => {
+                timeline.excitation_times_s().filter(|&t| t > 0.0).last()
+            }
+            Excitation::Cycle { .. } => None,
+        };
+        // Steps whose end time (k + 1)·dt reaches the event, with three before it for the
+        // extremum test's neighbours.
+        let (first_step, end_step) = match t_event_s {
+            Some(t) => (
+                ((t / dt_s) as usize).saturating_sub(3),
+                ((t + 1.5) / dt_s) as usize,
+            ),
+            None => (0, 0),
+        };
+        Self {
+            t_event_s,
+            first_step,
+            end_step,
+            peak_before_nm: 0.0,
+            torque_nm: Vec::with_capacity(end_step.saturating_sub(first_step)),
+        }
+    }
+
+    /// Observes step `k`'s torque.
+    fn observe(&mut self, k: usize, torque_nm: f64) {
+        if self.t_event_s.is_none() || k >= self.end_step {
+            return;
+        }
+        if k < self.first_step {
+            self.peak_before_nm = self.peak_before_nm.max(torque_nm.abs());
+        } else {
+            self.torque_nm.push(torque_nm);
+        }
     }
 }
 

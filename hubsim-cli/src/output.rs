@@ -1,0 +1,199 @@
+//! Output files that are whole or absent, an output folder a run owns, and the operator's
+//! interrupt.
+//!
+//! Every file hubsim writes goes to a temporary name beside its final one
+//! (`.NAME.partial`) and is renamed when it is complete: an interrupt, a full disk or a crash
+//! never leaves a cut file under a final name. Errors name the file.
+//!
+//! A command that runs long (`run`) catches SIGINT and SIGTERM ([`catch_interrupts`]): it
+//! stops at the next recorded sample, keeps what is complete and says so; every other command
+//! keeps the default (the process ends at once; its files are whole or absent all the same).
+
+use anyhow::{Context, Result};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicI32, Ordering};
+
+/// A file being written under a temporary name; [`AtomicFile::commit`] gives it its final name,
+/// dropping it uncommitted removes it.
+pub struct AtomicFile {
+    path: PathBuf,
+    temp: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+/// The temporary name of `path`: `.NAME.partial` in the same folder (so the rename is atomic).
+pub fn temp_name(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "output".into(), |n| n.to_string_lossy().to_string());
+    path.with_file_name(format!(".{name}.partial"))
+}
+
+impl AtomicFile {
+    /// Starts writing `path` (under its temporary name).
+    pub fn create(path: &Path) -> Result<Self> {
+        let temp = temp_name(path);
+        let file =
+            File::create(&temp).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            temp,
+            writer: Some(BufWriter::with_capacity(1 << 16, file)),
+        })
+    }
+
+    /// The buffered writer.
+    pub fn writer(&mut self) -> &mut BufWriter<File> {
+        self.writer
+            .as_mut()
+            .expect("an AtomicFile is written only before its commit")
+    }
+
+    /// Flushes the file to disk and gives it its final name (on failure the temporary file is
+    /// removed).
+    pub fn commit(mut self) -> Result<()> {
+        let writer = self.writer.take().expect("committed once");
+        let done = writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|file| file.sync_all())
+            .and_then(|()| std::fs::rename(&self.temp, &self.path));
+        if done.is_err() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
+        done.with_context(|| format!("cannot write {}", self.path.display()))
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
+    }
+}
+
+/// Writes `bytes` to `path` whole or not at all.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let mut file = AtomicFile::create(path)?;
+    file.writer()
+        .write_all(bytes)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    file.commit()
+}
+
+/// Makes `dir` the output folder of a run that writes the files `names`: creates it, and removes
+/// those files (and their temporary names) left there by an earlier run, so that every such
+/// file in it afterwards is this run's. Other files are left alone.
+pub fn claim_dir(dir: &Path, names: &[&str]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    if !dir.is_dir() {
+        anyhow::bail!("{} is not a folder", dir.display());
+    }
+    for name in names {
+        for path in [dir.join(name), temp_name(&dir.join(name))] {
+            match std::fs::remove_file(&path) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(e).with_context(|| {
+                        format!("cannot remove {} left by an earlier run", path.display())
+                    })
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Free space on the file system of `dir` \[bytes\] (`None` if it cannot be asked).
+pub fn free_bytes(dir: &Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    let mut stat: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a valid NUL-terminated path and `stat` a valid out-pointer.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut stat) };
+    (rc == 0).then(|| stat.f_bavail as u64 * stat.f_frsize as u64)
+}
+
+/// The signal that asked the process to stop (0: none yet).
+static INTERRUPT: AtomicI32 = AtomicI32::new(0);
+
+extern "C" fn on_interrupt(signal: libc::c_int) {
+    // Only an atomic store: async-signal-safe.
+    INTERRUPT.store(signal, Ordering::SeqCst);
+}
+
+/// From now on SIGINT and SIGTERM set a flag ([`interrupted`]) instead of ending the process.
+pub fn catch_interrupts() {
+    let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler only stores to an atomic.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+/// The name of the signal that asked the process to stop, if one did.
+pub fn interrupted() -> Option<&'static str> {
+    match INTERRUPT.load(Ordering::SeqCst) {
+        0 => None,
+        libc::SIGINT => Some("SIGINT"),
+        libc::SIGTERM => Some("SIGTERM"),
+        _ => Some("a signal"),
+    }
+}
+
+/// The process was interrupted by the operator; the message says what was kept. `main` exits
+/// with 128 + the signal's number, as a shell does.
+#[derive(Debug)]
+pub struct Interrupted {
+    /// What was done and kept.
+    pub message: String,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// The exit status for an interrupt: 130 for SIGINT, 143 for SIGTERM.
+pub fn interrupt_status() -> u8 {
+    match INTERRUPT.load(Ordering::SeqCst) {
+        libc::SIGTERM => 143,
+        _ => 130,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_uncommitted_file_leaves_nothing_and_a_committed_one_is_whole() {
+        let dir = std::env::temp_dir().join(format!("hubsim-output-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("a.csv");
+        {
+            let mut f = AtomicFile::create(&path).unwrap();
+            f.writer().write_all(b"half a ro").unwrap();
+            assert!(temp_name(&path).exists() && !path.exists());
+        }
+        assert!(!temp_name(&path).exists() && !path.exists());
+        let mut f = AtomicFile::create(&path).unwrap();
+        f.writer().write_all(b"x\n1\n").unwrap();
+        f.commit().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"x\n1\n");
+        claim_dir(&dir, &["a.csv"]).unwrap();
+        assert!(!path.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

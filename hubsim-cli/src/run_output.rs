@@ -1,0 +1,251 @@
+//! What `hubsim run` writes as the run goes: the time series streamed row by row to its file,
+//! and the plots reduced column by column ([`MinMaxSeries`]), so that the memory of a run does
+//! not grow with its length; and the size check before a run starts.
+
+use anyhow::{bail, Context, Result};
+use hubsim_core::run::Sample;
+use hubsim_core::scenario::Stand;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::output::AtomicFile;
+use crate::plot::{write_svg, LinePlot, MinMaxSeries};
+
+/// The files `hubsim run` writes into its folder: those left there by an earlier run are removed
+/// when a run starts, so every such file in the folder is the last run's.
+pub const RUN_FILES: [&str; 8] = [
+    "timeseries.csv",
+    "summary.json",
+    "speed.svg",
+    "engine_speed.svg",
+    "engine_torque.svg",
+    "slip.svg",
+    "dyno_speed.svg",
+    "dyno_tracking_error.svg",
+];
+
+/// Mean characters of a value in the time series with its separator (measured: the WLTC on the
+/// road writes 571 bytes per row of 32 values, 17.8 each).
+const BYTES_PER_VALUE: f64 = 18.0;
+
+/// The time-series file, written row by row under its temporary name.
+pub struct TimeseriesWriter {
+    file: AtomicFile,
+    columns: usize,
+    /// Rows written.
+    pub rows: u64,
+}
+
+impl TimeseriesWriter {
+    /// Starts `path` with the header of the signal table's time-series section
+    /// (`hubsim_core::signals::TIME_SERIES`; the road without the dynos' columns).
+    pub fn create(path: &Path, stand: Stand) -> Result<Self> {
+        let header = hubsim_core::signals::time_series_columns(stand == Stand::Road);
+        let mut file = AtomicFile::create(path)?;
+        writeln!(file.writer(), "{}", header.join(","))
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(Self {
+            file,
+            columns: header.len(),
+            rows: 0,
+        })
+    }
+
+    /// Appends a row (values as Rust prints them: the shortest that reads back to the same
+    /// number).
+    pub fn write(&mut self, s: &Sample) -> std::io::Result<()> {
+        let w = self.file.writer();
+        let values = s.values();
+        for (i, v) in values[..self.columns].iter().enumerate() {
+            if i > 0 {
+                w.write_all(b",")?;
+            }
+            write!(w, "{v}")?;
+        }
+        w.write_all(b"\n")?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Gives the file its final name.
+    pub fn commit(self) -> Result<()> {
+        self.file.commit()
+    }
+}
+
+/// The size of a time series of `rows` rows of `columns` values \[bytes\] (estimated).
+pub fn estimated_bytes(rows: u64, columns: usize) -> f64 {
+    rows as f64 * columns as f64 * BYTES_PER_VALUE
+}
+
+/// Refuses a run whose time series would exceed `limit_gb` or the free space in `dir`, before it
+/// starts, with the size and how to lower it.
+pub fn check_output_size(
+    rows: u64,
+    columns: usize,
+    output_interval_ms: f64,
+    dir: &Path,
+    limit_gb: f64,
+) -> Result<()> {
+    let bytes = estimated_bytes(rows, columns);
+    let size = human_bytes(bytes);
+    let lower =
+        "raise run.output_interval_ms (e.g. `--set run.output_interval_ms=100`) or shorten the run";
+    if bytes > limit_gb * 1e9 {
+        bail!(
+            "the time series would be about {size} ({rows} rows of {columns} columns, one every {output_interval_ms} ms): above the limit of {limit_gb} GB; {lower}, or raise the limit with --max-output-gb"
+        );
+    }
+    let probe = if dir.exists() {
+        dir
+    } else {
+        dir.parent().unwrap_or(Path::new("."))
+    };
+    let probe = if probe.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        probe
+    };
+    if let Some(free) = crate::output::free_bytes(probe) {
+        if bytes > free as f64 {
+            bail!(
+                "the time series would be about {size} ({rows} rows of {columns} columns), but {} has {} free; {lower}, or write elsewhere (--out)",
+                probe.display(),
+                human_bytes(free as f64)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A size in kB, MB or GB (decimal), three significant digits.
+pub fn human_bytes(bytes: f64) -> String {
+    let (value, unit) = if bytes >= 1e9 {
+        (bytes / 1e9, "GB")
+    } else if bytes >= 1e6 {
+        (bytes / 1e6, "MB")
+    } else {
+        (bytes / 1e3, "kB")
+    };
+    let decimals = if value >= 100.0 {
+        0
+    } else if value >= 10.0 {
+        1
+    } else {
+        2
+    };
+    format!("{value:.decimals$} {unit}")
+}
+
+/// A signal of a sample.
+type Signal = Box<dyn Fn(&Sample) -> f64>;
+
+/// One plot of a run: its file, title, y label and lines.
+struct RunPlot {
+    file: &'static str,
+    what: &'static str,
+    y_label: &'static str,
+    lines: Vec<(MinMaxSeries, Signal)>,
+}
+
+/// The plots of a run, fed sample by sample.
+pub struct RunPlots {
+    plots: Vec<RunPlot>,
+}
+
+const CORNERS: [&str; 4] = ["FL", "FR", "RL", "RR"];
+
+impl RunPlots {
+    /// The plots of a run on `stand` from `t0_s` to `t1_s`: speed, engine speed and torque, slip;
+    /// on the hub stand also the front dynos' set-points and rotor speeds and every dyno's
+    /// tracking error.
+    pub fn new(stand: Stand, t0_s: f64, t1_s: f64) -> Self {
+        let line = |label: &str, f: Signal| (MinMaxSeries::new(label, t0_s, t1_s), f);
+        let per_corner = |f: fn(&Sample, usize) -> f64| -> Vec<(MinMaxSeries, Signal)> {
+            (0..4)
+                .map(|i| line(CORNERS[i], Box::new(move |s: &Sample| f(s, i))))
+                .collect()
+        };
+        let mut plots = vec![
+            RunPlot {
+                file: "speed.svg",
+                what: "vehicle speed",
+                y_label: "speed [km/h]",
+                lines: vec![
+                    line("target", Box::new(|s| s.v_target_kmh)),
+                    line("vehicle", Box::new(|s| s.v_kmh)),
+                ],
+            },
+            RunPlot {
+                file: "engine_speed.svg",
+                what: "engine speed",
+                y_label: "engine speed [rpm]",
+                lines: vec![line("engine", Box::new(|s| s.engine_rpm))],
+            },
+            RunPlot {
+                file: "engine_torque.svg",
+                what: "engine torque",
+                y_label: "engine torque [N·m]",
+                lines: vec![line("engine", Box::new(|s| s.engine_torque_nm))],
+            },
+            RunPlot {
+                file: "slip.svg",
+                what: "transient slip per wheel",
+                y_label: "slip κ' [-]",
+                lines: per_corner(|s, i| s.slip[i]),
+            },
+        ];
+        if stand == Stand::Hub {
+            let mut dyno = vec![];
+            for (i, corner) in CORNERS.iter().enumerate().take(2) {
+                dyno.push(line(
+                    &format!("{corner} set-point"),
+                    Box::new(move |s| s.dyno_setpoint_rpm[i]),
+                ));
+                dyno.push(line(
+                    &format!("{corner} rotor"),
+                    Box::new(move |s| s.dyno_rpm[i]),
+                ));
+            }
+            plots.push(RunPlot {
+                file: "dyno_speed.svg",
+                what: "front dynos, set-point and rotor speed",
+                y_label: "speed [rpm]",
+                lines: dyno,
+            });
+            plots.push(RunPlot {
+                file: "dyno_tracking_error.svg",
+                what: "virtual wheel less rotor speed",
+                y_label: "tracking error [rpm]",
+                lines: per_corner(|s, i| s.dyno_tracking_error_rpm[i]),
+            });
+        }
+        Self { plots }
+    }
+
+    /// Adds a sample to every line.
+    pub fn push(&mut self, s: &Sample) {
+        for plot in &mut self.plots {
+            for (series, signal) in &mut plot.lines {
+                series.push(s.t_s, signal(s));
+            }
+        }
+    }
+
+    /// Writes the plots into `dir`, titled `title`; gives their paths.
+    pub fn write(&self, title: &str, dir: &Path) -> Result<Vec<PathBuf>> {
+        let mut written = Vec::new();
+        for plot in &self.plots {
+            let path = dir.join(plot.file);
+            let lines = LinePlot {
+                title: &format!("{title}: {}", plot.what),
+                x_label: "time [s]",
+                y_label: plot.y_label,
+                series: plot.lines.iter().map(|(s, _)| s.series()).collect(),
+            };
+            write_svg(&lines, &path)?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
