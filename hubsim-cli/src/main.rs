@@ -7,6 +7,8 @@
 #![allow(rustdoc::broken_intra_doc_links)] // doc comments double as --help text: "[N]" is a unit
 
 mod commands;
+#[cfg(test)]
+mod fuzz;
 mod measured;
 mod output;
 mod plot;

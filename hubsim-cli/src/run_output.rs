@@ -52,7 +52,8 @@ impl TimeseriesWriter {
     }
 
     /// Appends a row (values as Rust prints them: the shortest that reads back to the same
-    /// number).
+    /// number; a value that is not there, the target speed of a timeline run, as an empty
+    /// field, never `NaN`).
     pub fn write(&mut self, s: &Sample) -> std::io::Result<()> {
         let w = self.file.writer();
         let values = s.values();
@@ -60,7 +61,9 @@ impl TimeseriesWriter {
             if i > 0 {
                 w.write_all(b",")?;
             }
-            write!(w, "{v}")?;
+            if v.is_finite() {
+                write!(w, "{v}")?;
+            }
         }
         w.write_all(b"\n")?;
         self.rows += 1;

@@ -430,7 +430,7 @@ pub const TIME_SERIES: [Signal; 21] = [
         "km/h",
         0.0,
         400.0,
-        "The cycle's target speed (NaN in timeline runs).",
+        "The cycle's target speed (an empty field in a timeline run's CSV: there is no target; NaN in the library's samples).",
     ),
     signal(
         "v",

@@ -38,8 +38,18 @@ pub fn positive_f64(s: &str) -> Result<f64, String> {
     Ok(v)
 }
 
+#[cfg(test)]
+thread_local! {
+    /// Under test: every JSON document a command printed on this thread (the fuzz suite reads
+    /// them back).
+    pub static PRINTED_JSON: std::cell::RefCell<Vec<serde_json::Value>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Prints JSON to stdout.
 pub fn print_json(value: &serde_json::Value) -> anyhow::Result<()> {
+    #[cfg(test)]
+    PRINTED_JSON.with(|p| p.borrow_mut().push(value.clone()));
     println!("{}", serde_json::to_string_pretty(value)?);
     Ok(())
 }

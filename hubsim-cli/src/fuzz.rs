@@ -1,0 +1,1024 @@
+//! The fuzz suite: every kind of input hubsim reads — scenario files, `--set` values, tire files
+//! (`.tir`, TOML, CSV tables), drive-cycle CSVs, measured logs and interval tables — mutated from
+//! the bundled examples and made up from scratch, fed to the commands in-process as the binary
+//! runs them (parsed by clap, then the command). Every case must end in a result or one error
+//! (exit 0 or 2), never a panic, and what it produced must be finite: a run's every sample and
+//! its summary, a loaded tire's force over a grid of slip, load, surface and angles, a loaded
+//! cycle's speeds, every number a log procedure prints as JSON.
+//!
+//! Cases per target: `HUBSIM_FUZZ_CASES` (default 200 under `cargo test`; CI runs thousands and
+//! prints the counts, `fuzz: <target> <cases> cases, <ok> accepted, <errors> refused`). A case
+//! that fails prints its input and seed; `HUBSIM_FUZZ_SEED` replays a target from a seed.
+
+use crate::commands::run::{setup, Overrides};
+use crate::scenario_file::load_scenario;
+use hubsim_core::run::SampleFlow;
+use hubsim_core::tire::{LongitudinalTire, TireInput};
+use std::path::{Path, PathBuf};
+
+/// A small, fast, reproducible random source (xorshift64*).
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    fn next(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
+        &items[self.below(items.len())]
+    }
+    fn chance(&mut self, p: f64) -> bool {
+        ((self.next() >> 11) as f64 / (1u64 << 53) as f64) < p
+    }
+    /// A factor from 0.3 to 3 (log-uniform).
+    fn factor(&mut self) -> f64 {
+        10f64.powf((self.next() as f64 / u64::MAX as f64) - 0.5)
+    }
+    /// A number of any size and sign, now and then special.
+    fn number(&mut self) -> String {
+        match self.below(4) {
+            0 => self.pick(NASTY_NUMBERS).to_string(),
+            1 => format!("{}", self.below(300) as i64 - 20),
+            2 => format!(
+                "{:e}",
+                (self.next() as f64 / u64::MAX as f64 - 0.3)
+                    * 10f64.powi(self.below(40) as i32 - 10)
+            ),
+            _ => format!(
+                "{:.3}",
+                (self.next() as f64 / u64::MAX as f64) * 200.0 - 50.0
+            ),
+        }
+    }
+}
+
+/// Values that break parsers and models: zero, signs, extremes, subnormals, non-numbers.
+const NASTY_NUMBERS: &[&str] = &[
+    "0", "-0", "-1", "1", "0.5", "2", "7", "255", "256", "-300", "1e6", "-1e6", "1e9", "1e308",
+    "-1e308", "1e-320", "-1e-320", "3.4e38", "nan", "inf", "-inf", "1e999", "0.0001",
+];
+
+/// Values of the wrong kind for a TOML key.
+const NASTY_VALUES: &[&str] = &[
+    "\"\"",
+    "\"x\"",
+    "\"hub\"",
+    "\"nan\"",
+    "true",
+    "[]",
+    "[1, 2]",
+    "[nan, 0, 0, 0]",
+    "{}",
+    "\"wltc_class3b\"",
+    "\"/dev/null\"",
+    "\"/tmp\"",
+    "\"missing.csv\"",
+    "[\"fl\"]",
+    "[\"xx\"]",
+    "-9223372036854775808",
+    "18446744073709551616",
+];
+
+/// Cases per target.
+fn cases() -> u64 {
+    std::env::var("HUBSIM_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200)
+}
+
+/// The seed of case `k` of `target` (`HUBSIM_FUZZ_SEED` replays from a seed).
+fn seed(target: &str, k: u64) -> u64 {
+    let base = std::env::var("HUBSIM_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| {
+            target
+                .bytes()
+                .fold(7u64, |h, b| h.wrapping_mul(31) ^ u64::from(b))
+        });
+    base.wrapping_add(k)
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace")
+        .to_path_buf()
+}
+
+/// A scratch folder per target.
+fn scratch(target: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hubsim-fuzz-{}-{target}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch");
+    dir
+}
+
+/// How a case ended.
+#[derive(Default)]
+struct Tally {
+    cases: u64,
+    accepted: u64,
+    refused: u64,
+}
+
+impl Tally {
+    fn report(&self, target: &str) {
+        eprintln!(
+            "fuzz: {target} {} cases, {} accepted, {} refused",
+            self.cases, self.accepted, self.refused
+        );
+    }
+}
+
+/// Runs `case` under `catch_unwind`: a panic fails the target with the input.
+fn guarded(target: &str, k: u64, input: &str, case: impl FnOnce() -> Result<(), String>) -> bool {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(case)) {
+        Ok(Ok(())) => true,
+        Ok(Err(e)) => panic!(
+            "fuzz {target} case {k} (seed {}): {e}\n--- input ---\n{input}",
+            seed(target, k)
+        ),
+        Err(_) => panic!(
+            "fuzz {target} case {k} (seed {}): panicked\n--- input ---\n{input}",
+            seed(target, k)
+        ),
+    }
+}
+
+/// Loads, builds and (if it is short) runs a scenario given as a file and `--set` overrides;
+/// `Ok(true)` if it ran or built, `Ok(false)` if refused, `Err` for a defect (a non-finite
+/// sample or summary value).
+fn scenario_case(path: Option<&Path>, sets: &[String]) -> Result<bool, String> {
+    let Ok(scenario) = load_scenario(path, sets) else {
+        return Ok(false);
+    };
+    let Ok(built) = setup(&scenario, path, &Overrides::default()) else {
+        return Ok(false);
+    };
+    let (t0, t1) = built.span_s();
+    let steps = (t1 - t0) / built.settings.dt_s;
+    if !(steps.is_finite() && steps >= 0.0) {
+        return Err(format!("the run's span {t0}–{t1} s is not finite"));
+    }
+    if steps > 20_000.0 {
+        return Ok(true);
+    }
+    let mut bad = None;
+    // A timeline has no target speed (value 1: an empty field in the CSV).
+    let first = if built.timeline.is_some() { 2 } else { 1 };
+    let outcome = built.run_streaming(&mut |s| {
+        if let Some(i) = s.values()[first..].iter().position(|v| !v.is_finite()) {
+            let i = i + first;
+            bad = Some(format!(
+                "sample at t = {} s: value {i} is {}",
+                s.t_s,
+                s.values()[i]
+            ));
+            return SampleFlow::Break(());
+        }
+        SampleFlow::Continue(())
+    });
+    if let Some(b) = bad {
+        return Err(b);
+    }
+    let m = &outcome.summary;
+    for (name, v) in [
+        ("distance_m", m.distance_m),
+        ("duration_s", m.duration_s),
+        ("wheel_work_positive_j", m.wheel_work_positive_j),
+        ("slip_loss_j", m.slip_loss_j),
+        ("max_abs_slip", m.max_abs_slip),
+        ("energy_balance_residual_j", m.energy_balance_residual_j),
+        ("engine_work_j", m.energy.engine_work_j),
+    ] {
+        if !v.is_finite() {
+            return Err(format!("summary {name} = {v}"));
+        }
+    }
+    Ok(true)
+}
+
+/// The leaves of a TOML table as key paths (`a.b`, `a[2].c`).
+fn leaves(value: &toml::Value, prefix: &str, out: &mut Vec<String>) {
+    match value {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                out.push(p.clone());
+                leaves(v, &p, out);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                if v.is_table() {
+                    leaves(v, &format!("{prefix}[{i}]"), out);
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The value at a key path, for changing it.
+fn at_path<'a>(root: &'a mut toml::Value, path: &str) -> Option<(&'a mut toml::Table, String)> {
+    let mut node = root;
+    let parts: Vec<&str> = path.split('.').collect();
+    for part in &parts[..parts.len() - 1] {
+        node = step_into(node, part)?;
+    }
+    let last = parts[parts.len() - 1];
+    let (parent, key) = match last.split_once('[') {
+        Some(_) => return None,
+        None => (node, last.to_string()),
+    };
+    parent.as_table_mut().map(|t| (t, key))
+}
+
+fn step_into<'a>(node: &'a mut toml::Value, part: &str) -> Option<&'a mut toml::Value> {
+    match part.split_once('[') {
+        Some((name, index)) => {
+            let i: usize = index.trim_end_matches(']').parse().ok()?;
+            node.get_mut(name)?.get_mut(i)
+        }
+        None => node.get_mut(part),
+    }
+}
+
+/// The number at a key path of a TOML document, if there is one.
+fn number_at(doc: &toml::Value, path: &str) -> Option<f64> {
+    let mut node = doc;
+    for part in path.split('.') {
+        node = node.get(part)?;
+    }
+    node.as_float()
+        .or_else(|| node.as_integer().map(|i| i as f64))
+}
+
+/// A TOML value parsed from `text` (a bare string if it is not TOML).
+fn toml_value(text: &str) -> toml::Value {
+    toml::from_str::<toml::Table>(&format!("v = {text}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(text.to_string()))
+}
+
+/// A short cycle for the fuzzed runs (6 s: a launch to 20 km/h and a stop).
+const SHORT_CYCLE: &str = "time_s,speed_kmh\n0,0\n1,0\n3,20\n4,20\n6,0\n";
+
+/// Mutates a scenario: one to three keys changed to a nasty value, removed, or given a random
+/// number; a short cycle or timeline unless the mutation is about them.
+fn mutate_scenario(rng: &mut Rng, text: &str, short_cycle: &Path) -> String {
+    let mut doc: toml::Value = toml::from_str(text).expect("example parses");
+    if let Some(t) = doc.as_table_mut() {
+        if t.contains_key("timeline") {
+            t.insert("duration_s".into(), toml::Value::Float(0.4));
+        } else {
+            t.insert(
+                "cycle".into(),
+                toml::Value::String(short_cycle.display().to_string()),
+            );
+        }
+    }
+    let mut paths = Vec::new();
+    leaves(&doc, "", &mut paths);
+    for _ in 0..1 + rng.below(3) {
+        let path = rng.pick(&paths).clone();
+        let Some((table, key)) = at_path(&mut doc, &path) else {
+            continue;
+        };
+        let value = match rng.below(5) {
+            0 => toml_value(*rng.pick(NASTY_NUMBERS)),
+            1 => toml_value(*rng.pick(NASTY_VALUES)),
+            2 => toml_value(&rng.number()),
+            // A plausible change: the value scaled.
+            _ => match table.get(&key) {
+                Some(toml::Value::Float(x)) => toml::Value::Float(x * rng.factor()),
+                Some(toml::Value::Integer(i)) => toml::Value::Float(*i as f64 * rng.factor()),
+                _ => toml_value(&rng.number()),
+            },
+        };
+        {
+            if rng.chance(0.1) {
+                table.remove(&key);
+            } else {
+                table.insert(key, value);
+            }
+        }
+    }
+    toml::to_string(&doc).unwrap_or_default()
+}
+
+/// The example scenarios.
+fn example_scenarios() -> Vec<(String, String)> {
+    let dir = root().join("examples/scenarios");
+    let mut out: Vec<(String, String)> = std::fs::read_dir(&dir)
+        .expect("examples")
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| {
+            (
+                p.display().to_string(),
+                std::fs::read_to_string(&p).expect("reads"),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn fuzz_scenario_files() {
+    let target = "scenario-files";
+    let dir = scratch(target);
+    let short = dir.join("short.csv");
+    std::fs::write(&short, SHORT_CYCLE).unwrap();
+    let examples = example_scenarios();
+    let mut tally = Tally::default();
+    for k in 0..cases() {
+        let mut rng = Rng::new(seed(target, k));
+        let (_, text) = rng.pick(&examples);
+        let mutated = mutate_scenario(&mut rng, text, &short);
+        let path = dir.join("scenario.toml");
+        std::fs::write(&path, &mutated).unwrap();
+        let mut accepted = false;
+        guarded(target, k, &mutated, || {
+            accepted = scenario_case(Some(&path), &[])?;
+            Ok(())
+        });
+        tally.cases += 1;
+        if accepted {
+            tally.accepted += 1;
+        } else {
+            tally.refused += 1;
+        }
+    }
+    tally.report(target);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fuzz_set_overrides() {
+    let target = "set-overrides";
+    let dir = scratch(target);
+    let short = dir.join("short.csv");
+    std::fs::write(&short, SHORT_CYCLE).unwrap();
+    let default: toml::Value =
+        toml::from_str(crate::scenario_file::DEFAULT_SCENARIO).expect("default parses");
+    let mut keys = Vec::new();
+    leaves(&default, "", &mut keys);
+    keys.extend(
+        [
+            "initial_speed_kmh",
+            "initial_clutch",
+            "initial_gear",
+            "duration_s",
+            "stand",
+            "grade_pct",
+            "headwind_kmh",
+            "run.dt_ms",
+            "run.output_interval_ms",
+            "hub.mode",
+            "hub.dyno",
+            "roller.set_f0_n",
+            "roller.set_f2_n_per_kmh2",
+            "surface",
+            "tires.front",
+            "",
+            ".",
+            "a..b",
+            "vehicle.",
+            "[x]",
+        ]
+        .map(String::from),
+    );
+    let mut tally = Tally::default();
+    for k in 0..cases() {
+        let mut rng = Rng::new(seed(target, k));
+        let mut sets = vec![format!("cycle={}", short.display())];
+        for _ in 0..1 + rng.below(3) {
+            let key = rng.pick(&keys).clone();
+            let value = match rng.below(9) {
+                0 => rng.pick(NASTY_NUMBERS).to_string(),
+                1 => rng.pick(NASTY_VALUES).to_string(),
+                2 => rng.number(),
+                3 => String::new(),
+                // A plausible change: the default's value scaled.
+                _ => match number_at(&default, &key) {
+                    Some(x) => format!("{}", x * rng.factor()),
+                    None => rng.number(),
+                },
+            };
+            sets.push(if rng.chance(0.05) {
+                key
+            } else {
+                format!("{key}={value}")
+            });
+        }
+        let input = sets.join(" --set ");
+        let mut accepted = false;
+        guarded(target, k, &input, || {
+            accepted = scenario_case(None, &sets)?;
+            Ok(())
+        });
+        tally.cases += 1;
+        if accepted {
+            tally.accepted += 1;
+        } else {
+            tally.refused += 1;
+        }
+    }
+    tally.report(target);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `text` with one to three of its numbers replaced, a line dropped, doubled or cut, or junk
+/// inserted.
+fn mutate_text(rng: &mut Rng, text: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    for _ in 0..1 + rng.below(3) {
+        if lines.is_empty() {
+            break;
+        }
+        let i = rng.below(lines.len());
+        match rng.below(10) {
+            0 => {
+                lines.remove(i);
+            }
+            1 => {
+                let l = lines[i].clone();
+                lines.insert(i, l);
+            }
+            2 => {
+                let l = &mut lines[i];
+                let cut = rng.below(l.len() + 1);
+                l.truncate(l.char_indices().nth(cut).map_or(l.len(), |(b, _)| b));
+            }
+            3 => lines.insert(
+                i,
+                rng.pick(&["junk", "=", "[", "\u{feff}x", ",,,", "a;b"])
+                    .to_string(),
+            ),
+            _ => {
+                // Replace the k-th number of the line.
+                let l = &lines[i];
+                let spans = number_spans(l);
+                if let Some(&(a, b)) = spans.get(rng.below(spans.len().max(1))) {
+                    let n = rng.number();
+                    lines[i] = format!("{}{n}{}", &l[..a], &l[b..]);
+                }
+            }
+        }
+    }
+    let mut out = lines.join("\n");
+    out.push('\n');
+    out
+}
+
+/// Byte spans of the numbers in a line.
+fn number_spans(line: &str) -> Vec<(usize, usize)> {
+    let b = line.as_bytes();
+    let mut spans = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = b[i].is_ascii_digit()
+            || ((b[i] == b'-' || b[i] == b'.') && i + 1 < b.len() && b[i + 1].is_ascii_digit());
+        let inside_word = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
+        if starts && !inside_word {
+            let start = i;
+            i += 1;
+            while i < b.len()
+                && (b[i].is_ascii_digit() || matches!(b[i], b'.' | b'e' | b'E' | b'+' | b'-'))
+            {
+                i += 1;
+            }
+            spans.push((start, i));
+        } else {
+            i += 1;
+        }
+    }
+    spans
+}
+
+/// A loaded tire's force is finite over a grid of slip, load, surface and angles.
+fn tire_finite(tire: &hubsim_core::tire::Tire) -> Result<(), String> {
+    for slip in [-1.0, -0.3, -0.05, 0.0, 0.01, 0.1, 0.5, 1.0] {
+        for fz_n in [0.0, 100.0, 2000.0, 4000.0, 8000.0, 20_000.0] {
+            for mu_scale in [0.05, 0.3, 1.0, 1.2] {
+                for (alpha_rad, camber_rad) in [(0.0, 0.0), (0.1, 0.05), (-0.2, -0.05)] {
+                    let input = TireInput {
+                        slip,
+                        fz_n,
+                        mu_scale,
+                        alpha_rad,
+                        camber_rad,
+                        pressure_pa: None,
+                    };
+                    let fx = tire.fx_n(&input);
+                    if !fx.is_finite() {
+                        return Err(format!("Fx = {fx} at {input:?}"));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn fuzz_tire_files() {
+    let target = "tire-files";
+    let dir = scratch(target);
+    let mut bases = Vec::new();
+    for folder in ["examples/tires", "data/tir"] {
+        for e in std::fs::read_dir(root().join(folder))
+            .expect("tires")
+            .flatten()
+        {
+            let p = e.path();
+            let ext = p.extension().map(|x| x.to_string_lossy().to_string());
+            if matches!(ext.as_deref(), Some("toml" | "tir" | "csv")) {
+                bases.push((ext.unwrap(), std::fs::read_to_string(&p).expect("reads")));
+            }
+        }
+    }
+    bases.sort();
+    let mut tally = Tally::default();
+    for k in 0..cases() {
+        let mut rng = Rng::new(seed(target, k));
+        let (ext, text) = rng.pick(&bases);
+        let mutated = mutate_text(&mut rng, text);
+        let path = dir.join(format!("tire.{ext}"));
+        std::fs::write(&path, &mutated).unwrap();
+        // A table tire's TOML names its CSV beside it: keep the bundled one there.
+        let _ = std::fs::copy(
+            root().join("examples/tires/table-sedan.csv"),
+            dir.join("table-sedan.csv"),
+        );
+        let mut accepted = false;
+        guarded(target, k, &mutated, || {
+            if let Ok(loaded) = crate::tire_file::load_tire(&path) {
+                accepted = true;
+                tire_finite(&loaded.tire)?;
+            }
+            Ok(())
+        });
+        tally.cases += 1;
+        if accepted {
+            tally.accepted += 1;
+        } else {
+            tally.refused += 1;
+        }
+    }
+    tally.report(target);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A made-up cycle CSV: a header of any kind, rows of increasing times now and then broken, any
+/// speeds.
+fn made_up_cycle(rng: &mut Rng) -> String {
+    // Half the files well formed, to reach the runs; half broken somewhere.
+    let broken = rng.chance(0.5);
+    let header = if broken {
+        rng.pick(&[
+            "time_s,speed_kmh",
+            "time_s,speed_mps",
+            "time_s,speed_kmh,gear",
+            "time_s,speed_kmh,grade_pct",
+            "\u{feff}time_s,speed_kmh",
+            "time_s;speed_kmh",
+            "t,v",
+            "",
+            "# comment\ntime_s,speed_kmh",
+        ])
+        .to_string()
+    } else {
+        "time_s,speed_kmh".to_string()
+    };
+    let sep = if header.contains(';') { ";" } else { "," };
+    let columns = header.matches(sep).count() + 1;
+    let mut text = format!("{header}\n");
+    let mut t = 0.0;
+    for _ in 0..2 + rng.below(12) {
+        let glitch = broken && rng.chance(0.15);
+        t += match (glitch, rng.below(3)) {
+            (true, 0) => -1.0,
+            (true, 1) => 0.0,
+            (true, _) => 1e6,
+            (false, _) => 0.5,
+        };
+        let mut row = vec![if glitch && rng.chance(0.3) {
+            rng.number()
+        } else {
+            format!("{t}")
+        }];
+        for _ in 1..columns {
+            row.push(if broken && rng.chance(0.1) {
+                rng.number()
+            } else {
+                format!("{}", rng.below(60))
+            });
+        }
+        text.push_str(&row.join(sep));
+        text.push('\n');
+    }
+    text
+}
+
+#[test]
+fn fuzz_cycle_files() {
+    let target = "cycle-files";
+    let dir = scratch(target);
+    let mut tally = Tally::default();
+    for k in 0..cases() {
+        let mut rng = Rng::new(seed(target, k));
+        let text = made_up_cycle(&mut rng);
+        let path = dir.join("cycle.csv");
+        std::fs::write(&path, &text).unwrap();
+        let mut accepted = false;
+        guarded(target, k, &text, || {
+            let Ok(cycle) = crate::commands::cycle::load_cycle(&path.display().to_string()) else {
+                return Ok(());
+            };
+            accepted = true;
+            let (t0, d) = (cycle.start_s(), cycle.duration_s());
+            if !(t0.is_finite() && d.is_finite() && d >= 0.0) {
+                return Err(format!("start {t0} s, duration {d} s"));
+            }
+            for i in 0..=20 {
+                let t = t0 + d * f64::from(i) / 20.0;
+                let (v, a) = (cycle.speed_at(t), cycle.acceleration_at(t));
+                if !(v.is_finite() && a.is_finite() && v >= 0.0) {
+                    return Err(format!("at {t} s: speed {v} m/s, acceleration {a} m/s²"));
+                }
+            }
+            if d <= 10.0 {
+                let sets = vec![format!("cycle={}", path.display())];
+                scenario_case(None, &sets)?;
+            }
+            Ok(())
+        });
+        tally.cases += 1;
+        if accepted {
+            tally.accepted += 1;
+        } else {
+            tally.refused += 1;
+        }
+    }
+    tally.report(target);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A made-up measured log: time, speed, wheel speeds, torque, force, load, temperature, run and
+/// direction columns, values plausible with now and then junk, gaps, NaN and repeats.
+fn made_up_log(rng: &mut Rng) -> String {
+    let european = rng.chance(0.1);
+    let sep = if european { ";" } else { "," };
+    let mut text = if rng.chance(0.05) {
+        "\u{feff}".to_string()
+    } else {
+        String::new()
+    };
+    text.push_str(&["t", "v", "w1", "w2", "tq", "fx", "fz", "temp", "run", "dir"].join(sep));
+    text.push('\n');
+    let n = rng.below(400);
+    let mut t = 0.0;
+    let v0 = rng.below(40) as f64;
+    let constant = rng.chance(0.1);
+    for k in 0..n {
+        t += if rng.chance(0.02) {
+            rng.below(1000) as f64
+        } else {
+            0.01
+        };
+        let v = if constant {
+            v0
+        } else {
+            v0 + (k as f64 * 0.05).sin() * 3.0 - 0.002 * k as f64
+        };
+        let w = v / 0.3 * (1.0 + 0.01 * (k as f64 * 0.3).cos());
+        let mut row: Vec<String> = [
+            t,
+            v,
+            w,
+            w * 1.001,
+            100.0 * (k as f64 * 0.1).sin(),
+            2000.0 * (k as f64 * 0.05).cos(),
+            4000.0,
+            20.0 + 0.01 * k as f64,
+        ]
+        .iter()
+        .map(|x| format!("{x}"))
+        .collect();
+        row.push(format!("{}", k / 100));
+        row.push(if (k / 100) % 2 == 0 {
+            "a".into()
+        } else {
+            "b".into()
+        });
+        if rng.chance(0.03) {
+            let i = rng.below(row.len());
+            row[i] = rng
+                .pick(&["", "nan", "x", "1e308", "-1e308", "inf"])
+                .to_string();
+        }
+        let mut line = row.join(sep);
+        if european {
+            line = line.replace('.', ",");
+        }
+        text.push_str(&line);
+        text.push('\n');
+    }
+    text
+}
+
+/// The command lines a log is fed to.
+fn log_commands(path: &str, plots: &str, rng: &mut Rng) -> Vec<Vec<String>> {
+    let unit = |rng: &mut Rng, good: &'static [&'static str]| -> String {
+        if rng.chance(0.1) {
+            rng.pick(&["rpm", "kg", "x", "", "km/h", "N"]).to_string()
+        } else {
+            rng.pick(good).to_string()
+        }
+    };
+    let v = format!("v:{}", unit(rng, &["m/s", "km/h"]));
+    let w = format!("w1:{}", unit(rng, &["rad/s", "rpm"]));
+    let w2 = format!("w2:{}", unit(rng, &["rad/s", "rpm"]));
+    let t = format!("t:{}", unit(rng, &["s", "ms"]));
+    let common = |cmd: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = ["hubsim"]
+            .iter()
+            .chain(cmd)
+            .map(|s| s.to_string())
+            .collect();
+        a.extend([
+            path.to_string(),
+            "--plots".into(),
+            plots.to_string(),
+            "--json".into(),
+        ]);
+        a
+    };
+    let mut out = Vec::new();
+    let mut radius = common(&["identify", "radius"]);
+    radius.extend([
+        "--time".into(),
+        t.clone(),
+        "--speed".into(),
+        v.clone(),
+        "--wheel-speed".into(),
+        w.clone(),
+        "--wheel-speed".into(),
+        w2,
+    ]);
+    out.push(radius);
+    let mut inertia = common(&["identify", "inertia"]);
+    inertia.extend([
+        "--time".into(),
+        t.clone(),
+        "--wheel-speed".into(),
+        w.clone(),
+        "--torque".into(),
+        "tq".into(),
+    ]);
+    out.push(inertia);
+    let mut slip = common(&["identify", "slip-slope"]);
+    slip.extend([
+        "--time".into(),
+        t.clone(),
+        "--speed".into(),
+        v.clone(),
+        "--wheel-speed".into(),
+        w.clone(),
+        "--force".into(),
+        "fx".into(),
+        "--normal-load".into(),
+        "fz".into(),
+    ]);
+    out.push(slip);
+    let mut gps = common(&["identify", "gps"]);
+    gps.extend([
+        "--time".into(),
+        t.clone(),
+        "--speed".into(),
+        v.clone(),
+        "--wheel-speed".into(),
+        w.clone(),
+        "--force".into(),
+        "fx".into(),
+    ]);
+    out.push(gps);
+    let mut temp = common(&["identify", "tire-temperature"]);
+    temp.extend([
+        "--time".into(),
+        t.clone(),
+        "--speed".into(),
+        v.clone(),
+        "--wheel-speed".into(),
+        w,
+        "--temperature".into(),
+        "temp:°C".into(),
+    ]);
+    out.push(temp);
+    out.push(
+        [
+            "hubsim",
+            "coastdown",
+            "fit",
+            path,
+            "--test-mass-kg",
+            "1450",
+            "--time",
+            &t,
+            "--speed",
+            &v,
+            "--run",
+            "run",
+            "--direction",
+            "dir",
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec(),
+    );
+    out.push(
+        [
+            "hubsim",
+            "align",
+            path,
+            "--time",
+            &t,
+            "--reference",
+            "w1",
+            "--delayed",
+            "w2",
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec(),
+    );
+    out
+}
+
+/// Runs a command line in-process as the binary does: clap, then the command. `Ok(true)` if it
+/// succeeded, `Ok(false)` if it was refused (exit 2).
+/// A printed JSON document must have no null where a number was meant (serde_json prints a
+/// NaN or an infinity as null).
+fn command_case(args: &[String]) -> Result<bool, String> {
+    use clap::Parser;
+    let Ok(cli) = crate::Cli::try_parse_from(args) else {
+        return Ok(false);
+    };
+    crate::commands::PRINTED_JSON.with(|p| p.borrow_mut().clear());
+    let ok = crate::run(cli.command).is_ok();
+    let printed = crate::commands::PRINTED_JSON.with(|p| p.take());
+    for doc in &printed {
+        let mut nulls = Vec::new();
+        null_paths(doc, "", &mut nulls);
+        if !nulls.is_empty() {
+            return Err(format!(
+                "null (a NaN or an infinity) at {}",
+                nulls.join(", ")
+            ));
+        }
+    }
+    Ok(ok)
+}
+
+/// Where a JSON document holds null.
+fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                null_paths(v, &format!("{path}[{i}]"), out);
+            }
+        }
+        serde_json::Value::Object(o) => {
+            for (k, v) in o {
+                null_paths(v, &format!("{path}.{k}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn fuzz_measured_logs() {
+    let target = "measured-logs";
+    let dir = scratch(target);
+    let plots = dir.join("plots").display().to_string();
+    let mut tally = Tally::default();
+    for k in 0..cases() {
+        let mut rng = Rng::new(seed(target, k));
+        let text = made_up_log(&mut rng);
+        let path = dir.join("log.csv");
+        std::fs::write(&path, &text).unwrap();
+        let commands = log_commands(&path.display().to_string(), &plots, &mut rng);
+        let args = rng.pick(&commands).clone();
+        let input = format!("{}\n{text}", args.join(" "));
+        let mut accepted = false;
+        guarded(target, k, &input, || {
+            accepted = command_case(&args)?;
+            Ok(())
+        });
+        tally.cases += 1;
+        if accepted {
+            tally.accepted += 1;
+        } else {
+            tally.refused += 1;
+        }
+    }
+    tally.report(target);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A made-up interval table for `coastdown fit`: reference speeds, directions and Δt, any of
+/// them broken.
+fn made_up_intervals(rng: &mut Rng) -> String {
+    let mut text = String::from("reference_speed_kmh,direction,dt_s\n");
+    for pair in 0..1 + rng.below(4) {
+        for dir in ["a", "b"] {
+            for v in (20..=130).rev().step_by(10) {
+                let dt = 1.0 + f64::from(130 - v) / 10.0 + 0.1 * pair as f64;
+                let fields = [
+                    if rng.chance(0.02) {
+                        rng.number()
+                    } else {
+                        v.to_string()
+                    },
+                    if rng.chance(0.02) {
+                        "c".to_string()
+                    } else {
+                        dir.to_string()
+                    },
+                    if rng.chance(0.04) {
+                        rng.number()
+                    } else {
+                        format!("{dt}")
+                    },
+                ];
+                text.push_str(&fields.join(","));
+                text.push('\n');
+            }
+        }
+    }
+    text
+}
+
+#[test]
+fn fuzz_coastdown_intervals() {
+    let target = "coastdown-intervals";
+    let dir = scratch(target);
+    let mut tally = Tally::default();
+    for k in 0..cases() {
+        let mut rng = Rng::new(seed(target, k));
+        let text = made_up_intervals(&mut rng);
+        let path = dir.join("intervals.csv");
+        std::fs::write(&path, &text).unwrap();
+        let mass = if rng.chance(0.1) {
+            rng.number()
+        } else {
+            "1450".into()
+        };
+        let args: Vec<String> = [
+            "hubsim",
+            "coastdown",
+            "fit",
+            &path.display().to_string(),
+            "--test-mass-kg",
+            &mass,
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec();
+        let mut accepted = false;
+        guarded(target, k, &text, || {
+            accepted = command_case(&args)?;
+            Ok(())
+        });
+        tally.cases += 1;
+        if accepted {
+            tally.accepted += 1;
+        } else {
+            tally.refused += 1;
+        }
+    }
+    tally.report(target);
+    let _ = std::fs::remove_dir_all(&dir);
+}
