@@ -16,17 +16,153 @@ pub struct LoadedScenario {
     pub params: ScenarioParams,
     /// The file name, or `built-in default`.
     pub source: String,
+    /// The file's text (to find the line of a key).
+    pub text: String,
+    /// The `--set KEY.PATH=VALUE` overrides applied on top of it.
+    pub sets: Vec<String>,
 }
 
-/// The 1-based line on which `key = …` first appears.
-pub fn line_of_key(text: &str, key: &str) -> Option<usize> {
-    text.lines()
-        .position(|l| {
-            l.trim_start()
-                .strip_prefix(key)
-                .is_some_and(|rest| rest.trim_start().starts_with('='))
-        })
-        .map(|i| i + 1)
+/// Where each key and each table of a TOML text is, by its full path as the core's errors name
+/// it: `vehicle.test_mass_kg`, `powertrain.clutch`, `timeline[1].t_s` (the second
+/// `[[timeline]]` entry). Section-aware: `name` in `[vehicle]` is `vehicle.name`, not the
+/// top-level `name`. Multi-line arrays and strings are skipped over.
+pub struct KeyLines {
+    lines: Vec<(String, usize)>,
+}
+
+impl KeyLines {
+    /// Indexes `text`.
+    pub fn new(text: &str) -> Self {
+        let mut lines = Vec::new();
+        let mut section = String::new();
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        let mut depth = 0i32;
+        let mut in_string = false;
+        for (i, raw) in text.lines().enumerate() {
+            let line = strip_comment(raw);
+            if in_string {
+                in_string = line.matches("\"\"\"").count() % 2 == 0;
+                continue;
+            }
+            if depth > 0 {
+                depth += bracket_depth(line);
+                continue;
+            }
+            let t = line.trim();
+            if let Some(h) = t.strip_prefix("[[").and_then(|h| h.strip_suffix("]]")) {
+                let name = clean(h);
+                let k = match counts.iter_mut().find(|(n, _)| *n == name) {
+                    Some((_, c)) => {
+                        *c += 1;
+                        *c - 1
+                    }
+                    None => {
+                        counts.push((name.clone(), 1));
+                        0
+                    }
+                };
+                lines.push((name.clone(), i + 1));
+                section = format!("{name}[{k}]");
+                lines.push((section.clone(), i + 1));
+            } else if let Some(h) = t.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
+                section = clean(h);
+                lines.push((section.clone(), i + 1));
+            } else if let Some((k, v)) = t.split_once('=') {
+                let key = clean(k);
+                let path = match section.is_empty() {
+                    true => key,
+                    false => format!("{section}.{key}"),
+                };
+                lines.push((path, i + 1));
+                depth = bracket_depth(v);
+                in_string = v.matches("\"\"\"").count() % 2 == 1;
+            }
+        }
+        Self { lines }
+    }
+
+    /// The line of `path` exactly.
+    pub fn line(&self, path: &str) -> Option<usize> {
+        self.lines.iter().find(|(p, _)| p == path).map(|&(_, l)| l)
+    }
+
+    /// The full path of the key on `line`, if a key is there.
+    pub fn path_at(&self, line: usize) -> Option<&str> {
+        self.lines
+            .iter()
+            .rev()
+            .find(|&&(_, l)| l == line)
+            .map(|(p, _)| p.as_str())
+    }
+}
+
+/// A key or header without quotes and blanks (`"a" . b` → `a.b`).
+fn clean(k: &str) -> String {
+    k.chars().filter(|c| !c.is_whitespace() && *c != '"').collect()
+}
+
+/// The line without its `#` comment (a `#` inside a string stays).
+fn strip_comment(line: &str) -> &str {
+    let mut in_str = false;
+    for (i, c) in line.char_indices() {
+        match c {
+            '"' => in_str = !in_str,
+            '#' if !in_str => return &line[..i],
+            _ => {}
+        }
+    }
+    line
+}
+
+/// Opening minus closing brackets outside strings.
+fn bracket_depth(v: &str) -> i32 {
+    let mut in_str = false;
+    let mut d = 0;
+    for c in v.chars() {
+        match c {
+            '"' => in_str = !in_str,
+            '[' | '{' if !in_str => d += 1,
+            ']' | '}' if !in_str => d -= 1,
+            _ => {}
+        }
+    }
+    d
+}
+
+/// The paths an error's field is looked up by, most specific first:
+/// `powertrain.engine.full_load_nm[3] rpm` → `powertrain.engine.full_load_nm[3]`,
+/// `powertrain.engine.full_load_nm`, `powertrain.engine`, `powertrain`.
+fn candidates(field: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut c = field.split(' ').next().unwrap_or(field);
+    while !c.is_empty() {
+        out.push(c);
+        c = if c.ends_with(']') {
+            c.rfind('[').map_or("", |i| &c[..i])
+        } else {
+            c.rfind('.').map_or("", |i| &c[..i])
+        };
+    }
+    out
+}
+
+/// The key path of a `--set KEY.PATH=VALUE`.
+fn set_path(set: &str) -> &str {
+    set.split_once('=').map_or(set, |(k, _)| k).trim()
+}
+
+/// Where the value of `field` comes from: the `--set` that gave it, or the file's line.
+fn origin(scenario: &LoadedScenario, field: &str) -> String {
+    let index = KeyLines::new(&scenario.text);
+    for c in candidates(field) {
+        if let Some(set) = scenario.sets.iter().rev().find(|s| set_path(s) == c) {
+            return format!("--set {set}");
+        }
+        if let Some(line) = index.line(c) {
+            return format!("{}:{line}", scenario.source);
+        }
+    }
+    scenario.source.clone()
 }
 
 /// Parses a `--set` value as TOML (number, boolean, string, array), or as a bare string.
@@ -84,35 +220,63 @@ pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<LoadedScena
     for set in sets {
         apply_set(&mut table, set)?;
     }
-    let params = ScenarioParams::deserialize(toml::Value::Table(table)).map_err(|e| {
-        let msg = e.message().trim().to_string();
-        let key = msg.split('`').nth(1).unwrap_or("");
-        match line_of_key(&text, key) {
-            Some(line) if !key.is_empty() => anyhow!("{source}:{line}: {msg}"),
-            _ => anyhow!("{source}: {msg}"),
-        }
-    })?;
-    Ok(LoadedScenario { params, source })
+    let params = match ScenarioParams::deserialize(toml::Value::Table(table)) {
+        Ok(p) => p,
+        Err(e) => return Err(deserialize_error(&text, &source, sets, e.message().trim())),
+    };
+    Ok(LoadedScenario {
+        params,
+        source,
+        text,
+        sets: sets.to_vec(),
+    })
 }
 
-/// Adds the scenario's name and, where it can be found, the line of the offending key to a core
-/// parameter error.
+/// A scenario that does not deserialize: the file's own mistake at its line (from the parser's
+/// span, so that a key in a section is found in that section), or the `--set` that made it.
+fn deserialize_error(text: &str, source: &str, sets: &[String], msg: &str) -> anyhow::Error {
+    if let Err(e) = toml::from_str::<ScenarioParams>(text) {
+        if e.message().trim() == msg || sets.is_empty() {
+            let Some(span) = e.span() else {
+                return anyhow!("{source}: {}", e.message().trim());
+            };
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            let key = KeyLines::new(text)
+                .path_at(line)
+                .map(|p| format!("`{p}`: "))
+                .unwrap_or_default();
+            return anyhow!("{source}:{line}: {key}{}", e.message().trim());
+        }
+    }
+    let named = msg.split('`').nth(1).unwrap_or("");
+    let culprit = sets
+        .iter()
+        .rev()
+        .find(|s| !named.is_empty() && set_path(s).split('.').any(|k| k == named))
+        .or(match sets {
+            [one] => Some(one),
+            _ => None,
+        });
+    match culprit {
+        Some(set) => anyhow!("--set {set}: {msg}"),
+        None => anyhow!("{source} with --set {}: {msg}", sets.join(" --set ")),
+    }
+}
+
+/// Adds where it comes from — the file and the line of the offending key (found in its
+/// section), or the `--set` that gave it — to a core parameter error.
 pub fn locate(
     err: hubsim_core::Error,
     scenario: &LoadedScenario,
-    path: Option<&Path>,
+    _path: Option<&Path>,
 ) -> anyhow::Error {
-    let text = match path {
-        Some(p) => crate::tire_file::read_text(p).unwrap_or_default(),
-        None => DEFAULT_SCENARIO.to_string(),
-    };
-    if let hubsim_core::Error::InvalidParameter { field, .. } = &err {
-        let key = field.split(['.', '[']).next().unwrap_or(field);
-        if let Some(line) = line_of_key(&text, key) {
-            return anyhow!("{}:{line}: {err}", scenario.source);
+    match &err {
+        hubsim_core::Error::InvalidParameter { field, .. }
+        | hubsim_core::Error::InvalidSetting { field, .. } => {
+            anyhow!("{}: {err}", origin(scenario, field))
         }
+        _ => anyhow!("{}: {err}", scenario.source),
     }
-    anyhow!("{}: {err}", scenario.source)
 }
 
 #[cfg(test)]

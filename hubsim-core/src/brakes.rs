@@ -7,7 +7,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check;
 
 /// Brake parameters as written in `[brakes]`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -35,24 +36,9 @@ impl BrakeParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range(
-            "brakes.front_max_torque_nm",
-            self.front_max_torque_nm,
-            0.0,
-            1e5,
-        )?;
-        check_range(
-            "brakes.rear_max_torque_nm",
-            self.rear_max_torque_nm,
-            0.0,
-            1e5,
-        )?;
-        check_range(
-            "brakes.max_pressure_bar",
-            self.max_pressure_bar,
-            1.0,
-            1000.0,
-        )
+        check("brakes.front_max_torque_nm", self.front_max_torque_nm)?;
+        check("brakes.rear_max_torque_nm", self.rear_max_torque_nm)?;
+        check("brakes.max_pressure_bar", self.max_pressure_bar)
     }
 
     /// The demand (0–1) of a brake pressure \[bar\], limited to full demand.

@@ -44,6 +44,7 @@
 use serde::Deserialize;
 
 use crate::error::{check_range, Result};
+use crate::parameter_ranges::check;
 
 /// Driver parameters as written in `[driver]`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -90,26 +91,22 @@ impl DriverParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range("driver.kp_n_per_mps", self.kp_n_per_mps, 0.0, 1e6)?;
-        check_range("driver.ki_n_per_m", self.ki_n_per_m, 0.0, 1e6)?;
-        check_range("driver.preview_s", self.preview_s, 0.0, 5.0)?;
+        check("driver.kp_n_per_mps", self.kp_n_per_mps)?;
+        check("driver.ki_n_per_m", self.ki_n_per_m)?;
+        check("driver.preview_s", self.preview_s)?;
+        check("driver.downshift_rpm", self.downshift_rpm)?;
+        check("driver.upshift_rpm", self.upshift_rpm)?;
         check_range(
             "driver.upshift_rpm",
             self.upshift_rpm,
             self.downshift_rpm + 300.0,
             20_000.0,
         )?;
-        check_range("driver.downshift_rpm", self.downshift_rpm, 300.0, 10_000.0)?;
-        check_range("driver.launch_rpm", self.launch_rpm, 300.0, 10_000.0)?;
-        check_range("driver.launch_time_s", self.launch_time_s, 0.05, 10.0)?;
-        check_range(
-            "driver.clutch_close_time_s",
-            self.clutch_close_time_s,
-            0.01,
-            5.0,
-        )?;
-        check_range("driver.declutch_kmh", self.declutch_kmh, 0.0, 50.0)?;
-        check_range("driver.hold_brake", self.hold_brake, 0.0, 1.0)
+        check("driver.launch_rpm", self.launch_rpm)?;
+        check("driver.launch_time_s", self.launch_time_s)?;
+        check("driver.clutch_close_time_s", self.clutch_close_time_s)?;
+        check("driver.declutch_kmh", self.declutch_kmh)?;
+        check("driver.hold_brake", self.hold_brake)
     }
 }
 

@@ -12,7 +12,8 @@
 use serde::Deserialize;
 
 pub use crate::dyno_rating::{DynoLimits, DynoRating};
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check;
 use crate::units::rpm_to_radps;
 
 /// Dyno parameters as written in `[dyno]`.
@@ -75,28 +76,19 @@ impl DynoParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range(
-            "dyno.rotor_inertia_kgm2",
-            self.rotor_inertia_kgm2,
-            0.01,
-            1000.0,
-        )?;
-        check_range("dyno.peak_torque_nm", self.peak_torque_nm, 1.0, 1e6)?;
-        check_range("dyno.peak_power_kw", self.peak_power_kw, 0.1, 1e5)?;
-        check_range(
-            "dyno.max_acceleration_rpm_per_s",
+        check("hub.dyno.rotor_inertia_kgm2", self.rotor_inertia_kgm2)?;
+        check("hub.dyno.peak_torque_nm", self.peak_torque_nm)?;
+        check("hub.dyno.peak_power_kw", self.peak_power_kw)?;
+        check(
+            "hub.dyno.max_acceleration_rpm_per_s",
             self.max_acceleration_rpm_per_s,
-            1.0,
-            1e7,
         )?;
-        check_range(
-            "dyno.torque_time_constant_s",
+        check(
+            "hub.dyno.torque_time_constant_s",
             self.torque_time_constant_s,
-            1e-4,
-            1.0,
         )?;
-        check_range("dyno.speed_kp_nms", self.speed_kp_nms, 0.0, 1e7)?;
-        check_range("dyno.speed_ki_nm", self.speed_ki_nm, 0.0, 1e9)
+        check("hub.dyno.speed_kp_nms", self.speed_kp_nms)?;
+        check("hub.dyno.speed_ki_nm", self.speed_ki_nm)
     }
 
     /// What the machine can do (the part of the parameters the controller model needs).

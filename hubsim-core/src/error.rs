@@ -10,13 +10,23 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
     /// A parameter is out of its physical or numerical range.
-    #[error("parameter `{field}` = {value}: {reason}")]
+    #[error("parameter `{field}` = {}: {reason}", compact(*value))]
     InvalidParameter {
         /// The parameter's name as the user writes it.
         field: String,
         /// The offending value.
         value: f64,
         /// Why it is rejected.
+        reason: String,
+    },
+
+    /// A setting that is not a number (a name, a choice, a combination of keys) is wrong; the
+    /// message never shows a value that was not given.
+    #[error("parameter `{field}`: {reason}")]
+    InvalidSetting {
+        /// The parameter's name as the user writes it.
+        field: String,
+        /// What is wrong and what is allowed.
         reason: String,
     },
 
@@ -80,6 +90,47 @@ pub enum Error {
 /// Result with the core [`enum@Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// A number as an error message shows it: plain when that is short (`0.3`, `1450`, `-100`),
+/// in exponent form when it is huge or tiny (`1e308`, `2.5e-9`), never 309 digits.
+pub fn compact(value: f64) -> String {
+    let a = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-4..1e6).contains(&a) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
+/// Checks that `value` is finite and inside `[min, max]` (in `unit`, empty for none); the
+/// error names the field, the value, the range and the unit.
+pub(crate) fn check_range_unit(
+    field: &str,
+    value: f64,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<()> {
+    let range = match unit {
+        "" | "-" => format!("[{}, {}]", compact(min), compact(max)),
+        u => format!("[{}, {}] {u}", compact(min), compact(max)),
+    };
+    if !value.is_finite() {
+        return Err(Error::InvalidParameter {
+            field: field.to_string(),
+            value,
+            reason: format!("must be a finite number in {range}"),
+        });
+    }
+    if value < min || value > max {
+        return Err(Error::InvalidParameter {
+            field: field.to_string(),
+            value,
+            reason: format!("must lie in {range}"),
+        });
+    }
+    Ok(())
+}
+
 /// Checks that `value` is finite and inside `[min, max]`; names the field otherwise.
 pub(crate) fn check_range(field: &str, value: f64, min: f64, max: f64) -> Result<()> {
     if !value.is_finite() {
@@ -93,12 +144,11 @@ pub(crate) fn check_range(field: &str, value: f64, min: f64, max: f64) -> Result
         return Err(Error::InvalidParameter {
             field: field.to_string(),
             value,
-            reason: format!("must lie in [{min}, {max}]"),
+            reason: format!("must lie in [{}, {}]", compact(min), compact(max)),
         });
     }
     Ok(())
 }
-
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn check_positive(field: &str, value: f64) -> Result<()> {
     if !value.is_finite() || value <= 0.0 {

@@ -43,6 +43,7 @@ pub mod dyno_rating;
 pub mod error;
 pub mod friction;
 pub mod mounting;
+pub mod parameter_ranges;
 pub mod powertrain;
 pub mod procedures;
 pub mod rolling_resistance;

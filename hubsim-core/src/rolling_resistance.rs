@@ -177,9 +177,8 @@ impl RollingResistance {
             RollingResistanceParams::Mf => match qsy {
                 Some(q) => RollingResistance::Mf(*q),
                 None => {
-                    return Err(crate::Error::InvalidParameter {
+                    return Err(crate::Error::InvalidSetting {
                         field: "rolling_resistance.model".into(),
-                        value: f64::NAN,
                         reason: "`mf` needs a .tir tire (its QSY coefficients)".into(),
                     })
                 }

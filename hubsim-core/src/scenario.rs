@@ -9,7 +9,8 @@ use serde::Deserialize;
 
 use crate::brakes::BrakeParams;
 use crate::driver::DriverParams;
-use crate::error::{check_range, Result};
+use crate::error::{check_range, Error, Result};
+use crate::parameter_ranges::check;
 use crate::mounting::hub::HubStandParams;
 use crate::mounting::roller::RollerStandParams;
 use crate::powertrain::PowertrainParams;
@@ -48,9 +49,8 @@ impl Stand {
             "road" => Ok(Stand::Road),
             "roller" => Ok(Stand::Roller),
             "hub" => Ok(Stand::Hub),
-            other => Err(crate::Error::InvalidParameter {
+            other => Err(Error::InvalidSetting {
                 field: "stand".into(),
-                value: f64::NAN,
                 reason: format!("unknown stand `{other}`: road, roller or hub"),
             }),
         }
@@ -138,7 +138,8 @@ impl Default for RunParams {
 impl RunParams {
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range("run.dt_ms", self.dt_ms, 0.1, 10.0)?;
+        check("run.dt_ms", self.dt_ms)?;
+        check("run.output_interval_ms", self.output_interval_ms)?;
         check_range(
             "run.output_interval_ms",
             self.output_interval_ms,
@@ -236,4 +237,118 @@ pub struct ScenarioParams {
 
 fn one() -> f64 {
     1.0
+}
+
+impl ScenarioParams {
+    /// Checks every number of the scenario against its range ([`crate::parameter_ranges`]),
+    /// in every section, whatever the stand (a `[roller]` value out of range is refused on the
+    /// road too), and the limits that depend on other keys: gears the gearbox has, load offsets
+    /// no larger than a wheel's static load. Builders check their own part again; this is the
+    /// one call that sees the whole scenario.
+    pub fn validate(&self) -> Result<()> {
+        let vehicle = self.vehicle.build()?;
+        self.powertrain.engine.build()?;
+        self.powertrain.clutch.validate()?;
+        self.powertrain.gearbox.validate()?;
+        self.powertrain.shafts.validate()?;
+        self.powertrain.motor.validate()?;
+        self.brakes.validate()?;
+        self.tire_dynamics.validate()?;
+        self.driver.validate()?;
+        self.run.validate()?;
+        self.body.validate()?;
+        for (i, b) in self.bump.iter().enumerate() {
+            b.validate(i)?;
+        }
+        self.roller.validate()?;
+        self.hub.validate()?;
+        self.validate_top_level()?;
+        let gears = self.gears();
+        self.check_gear("initial_gear", self.initial_gear, gears)?;
+        for (i, e) in self.timeline.iter().enumerate() {
+            e.validate(i, &self.brakes)?;
+            if let Some(g) = e.gear {
+                self.check_gear(&format!("timeline[{i}].gear"), g, gears)?;
+            }
+        }
+        for (i, c) in self.surface_change.iter().enumerate() {
+            c.validate(i)?;
+        }
+        let static_loads_n = crate::vehicle::static_and_transfer_loads_n(
+            &vehicle.geometry,
+            vehicle.test_mass_kg,
+            0.0,
+            0.0,
+        );
+        for (i, o) in self.load_offset.iter().enumerate() {
+            o.validate(i, &static_loads_n)?;
+        }
+        Ok(())
+    }
+
+    /// The top-level numbers: the timeline run's start and length, grade and headwind.
+    fn validate_top_level(&self) -> Result<()> {
+        if let Some(d) = self.duration_s {
+            check("duration_s", d)?;
+        }
+        check("initial_speed_kmh", self.initial_speed_kmh)?;
+        check("initial_clutch", self.initial_clutch)?;
+        check("grade_pct", self.grade_pct)?;
+        check("headwind_kmh", self.headwind_kmh)
+    }
+
+    /// Forward gears of the powertrain: the gearbox's, or 1 for the electric drive's single
+    /// reduction.
+    pub fn gears(&self) -> u8 {
+        match self.powertrain.kind {
+            crate::powertrain::PowertrainKind::Combustion => self.powertrain.gearbox.gears(),
+            crate::powertrain::PowertrainKind::Electric => 1,
+        }
+    }
+
+    /// Checks that `gear` (named `field`) is neutral or one the powertrain has.
+    pub fn check_gear(&self, field: &str, gear: u8, gears: u8) -> Result<()> {
+        if gear > gears {
+            return Err(Error::InvalidParameter {
+                field: field.to_string(),
+                value: f64::from(gear),
+                reason: format!(
+                    "must lie in [0, {gears}]: 0 is neutral and the {} has {gears} gear{}",
+                    match self.powertrain.kind {
+                        crate::powertrain::PowertrainKind::Combustion => "gearbox",
+                        crate::powertrain::PowertrainKind::Electric => "electric drive",
+                    },
+                    if gears == 1 { "" } else { "s" }
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks the prescribed gears of a cycle (its `gear` column) against the powertrain:
+    /// a gear it does not have is refused, naming the first time it is asked for.
+    pub fn check_cycle_gears(&self, cycle: &crate::cycle::DriveCycle) -> Result<()> {
+        if !cycle.has_gears() {
+            return Ok(());
+        }
+        let gears = self.gears();
+        for (t_s, _) in cycle.samples() {
+            let g = cycle.gear_at(t_s).unwrap_or(0);
+            if g > gears {
+                return Err(Error::InvalidSetting {
+                    field: "cycle".into(),
+                    reason: format!(
+                        "`{}` prescribes gear {g} at t = {t_s} s, but the {} has {gears} gear{} (the gear column must lie in [0, {gears}])",
+                        self.cycle,
+                        match self.powertrain.kind {
+                            crate::powertrain::PowertrainKind::Combustion => "gearbox",
+                            crate::powertrain::PowertrainKind::Electric => "electric drive",
+                        },
+                        if gears == 1 { "" } else { "s" }
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
 }

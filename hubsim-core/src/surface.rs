@@ -144,16 +144,14 @@ impl SurfaceLibrary {
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
         if !name_ok {
-            return Err(Error::InvalidParameter {
+            return Err(Error::InvalidSetting {
                 field: format!("surface `{}`.name", def.name),
-                value: f64::NAN,
                 reason: "use letters, digits, `_` and `-`".into(),
             });
         }
         if self.surfaces.iter().any(|s| s.name == def.name) {
-            return Err(Error::InvalidParameter {
+            return Err(Error::InvalidSetting {
                 field: format!("surface `{}`.name", def.name),
-                value: f64::NAN,
                 reason: "a surface of that name exists already".into(),
             });
         }

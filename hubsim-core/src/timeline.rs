@@ -5,6 +5,7 @@
 use serde::Deserialize;
 
 use crate::error::{check_range, Error, Result};
+use crate::parameter_ranges::check_at;
 
 /// One event as written in `[[timeline]]` entries.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -35,6 +36,49 @@ pub struct TimelineEvent {
     pub ramp_s: f64,
 }
 
+impl TimelineEvent {
+    /// Checks entry `i` of `[[timeline]]` against the ranges of `timeline[].*`; a brake
+    /// pressure or torque also against `brakes`' full demand. Gears are checked against the
+    /// gearbox by [`crate::scenario::ScenarioParams::validate`].
+    pub fn validate(&self, i: usize, brakes: &crate::brakes::BrakeParams) -> Result<()> {
+        let given = [
+            self.brake.is_some(),
+            self.brake_pressure_bar.is_some(),
+            self.brake_torque_nm.is_some(),
+        ];
+        if given.iter().filter(|&&g| g).count() > 1 {
+            return Err(Error::InvalidSetting {
+                field: format!("timeline[{i}]"),
+                reason: "give one of brake, brake_pressure_bar, brake_torque_nm".into(),
+            });
+        }
+        let check = |key: &str, v: f64| check_at(&format!("timeline[].{key}"), &format!("timeline[{i}].{key}"), v);
+        check("t_s", self.t_s)?;
+        check("ramp_s", self.ramp_s)?;
+        for (key, v) in [
+            ("throttle", self.throttle),
+            ("brake", self.brake),
+            ("clutch", self.clutch),
+            ("brake_pressure_bar", self.brake_pressure_bar),
+            ("brake_torque_nm", self.brake_torque_nm),
+            ("gear", self.gear.map(f64::from)),
+        ] {
+            if let Some(v) = v {
+                check(key, v)?;
+            }
+        }
+        if let Some(p) = self.brake_pressure_bar {
+            let field = format!("timeline[{i}].brake_pressure_bar");
+            check_range(&field, p, 0.0, brakes.max_pressure_bar)?;
+        }
+        if let Some(t) = self.brake_torque_nm {
+            let field = format!("timeline[{i}].brake_torque_nm");
+            check_range(&field, t, 0.0, brakes.front_max_torque_nm)?;
+        }
+        Ok(())
+    }
+}
+
 /// Commands in effect at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TimelineCommand {
@@ -56,66 +100,24 @@ pub struct Timeline {
 }
 
 impl Timeline {
-    /// Validates events (sorted by time here) starting from `initial`; a brake pressure or
-    /// torque becomes a demand through `brakes`.
+    /// Validates events (named in the order given: `timeline[0]` is the first entry) and sorts
+    /// them by time, starting from `initial`; a brake pressure or torque becomes a demand
+    /// through `brakes`.
     pub fn new(
         mut events: Vec<TimelineEvent>,
         initial: TimelineCommand,
         brakes: &crate::brakes::BrakeParams,
     ) -> Result<Self> {
-        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
         for (i, e) in events.iter_mut().enumerate() {
-            let given = [
-                e.brake.is_some(),
-                e.brake_pressure_bar.is_some(),
-                e.brake_torque_nm.is_some(),
-            ];
-            if given.iter().filter(|&&g| g).count() > 1 {
-                return Err(Error::InvalidParameter {
-                    field: format!("timeline[{i}]"),
-                    value: f64::NAN,
-                    reason: "give one of brake, brake_pressure_bar, brake_torque_nm".into(),
-                });
-            }
+            e.validate(i, brakes)?;
             if let Some(p) = e.brake_pressure_bar {
-                check_range(
-                    &format!("timeline[{i}].brake_pressure_bar"),
-                    p,
-                    0.0,
-                    brakes.max_pressure_bar,
-                )?;
                 e.brake = Some(brakes.demand_of_pressure(p));
             }
             if let Some(t) = e.brake_torque_nm {
-                check_range(
-                    &format!("timeline[{i}].brake_torque_nm"),
-                    t,
-                    0.0,
-                    brakes.front_max_torque_nm,
-                )?;
                 e.brake = Some(brakes.demand_of_front_torque(t));
             }
         }
-        for (i, e) in events.iter().enumerate() {
-            check_range(&format!("timeline[{i}].t_s"), e.t_s, 0.0, 1e6)?;
-            check_range(&format!("timeline[{i}].ramp_s"), e.ramp_s, 0.0, 1e3)?;
-            for (name, v) in [
-                ("throttle", e.throttle),
-                ("brake", e.brake),
-                ("clutch", e.clutch),
-            ] {
-                if let Some(v) = v {
-                    check_range(&format!("timeline[{i}].{name}"), v, 0.0, 1.0)?;
-                }
-            }
-            if e.gear.is_some_and(|g| g > 12) {
-                return Err(Error::InvalidParameter {
-                    field: format!("timeline[{i}].gear"),
-                    value: f64::from(e.gear.unwrap_or(0)),
-                    reason: "gear 0 (neutral) … 12".into(),
-                });
-            }
-        }
+        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
         Ok(Self { events, initial })
     }
 
@@ -176,6 +178,67 @@ pub struct LoadOffsetChange {
     pub offsets_n: [f64; 4],
 }
 
+impl SurfaceChange {
+    /// Checks entry `i` of `[[surface_change]]`: exactly one of `t_s` and `at_m`, in its
+    /// range, and at least one known wheel.
+    pub fn validate(&self, i: usize) -> Result<()> {
+        let field = format!("surface_change[{i}]");
+        match (self.t_s, self.at_m) {
+            (Some(t), None) => check_at("surface_change[].t_s", &format!("{field}.t_s"), t)?,
+            (None, Some(x)) => check_at("surface_change[].at_m", &format!("{field}.at_m"), x)?,
+            _ => {
+                return Err(Error::InvalidSetting {
+                    field,
+                    reason: "give exactly one of t_s and at_m".into(),
+                })
+            }
+        }
+        if self.wheels.is_empty() {
+            return Err(Error::InvalidSetting {
+                field: format!("{field}.wheels"),
+                reason: "no wheel given: name at least one of FL, FR, RL, RR or all".into(),
+            });
+        }
+        corner_indices(&self.wheels).map_err(|e| match e {
+            Error::InvalidSetting { reason, .. } => Error::InvalidSetting {
+                field: format!("{field}.wheels"),
+                reason,
+            },
+            other => other,
+        })?;
+        Ok(())
+    }
+}
+
+impl LoadOffsetChange {
+    /// Checks entry `i` of `[[load_offset]]`: its time, and each offset finite and no larger in
+    /// size than the wheel's static load `static_loads_n` (FL, FR, RL, RR) \[N\] — a wheel
+    /// cannot carry less than nothing, and rolling or cornering moves at most a wheel's whole
+    /// static load to the other side.
+    pub fn validate(&self, i: usize, static_loads_n: &[f64; 4]) -> Result<()> {
+        let field = format!("load_offset[{i}]");
+        check_at("load_offset[].t_s", &format!("{field}.t_s"), self.t_s)?;
+        for (c, corner) in ["FL", "FR", "RL", "RR"].iter().enumerate() {
+            let f = format!("{field}.offsets_n[{corner}]");
+            let v = self.offsets_n[c];
+            check_at("load_offset[].offsets_n", &f, v)?;
+            let fz = static_loads_n[c];
+            if v.abs() > fz {
+                return Err(Error::InvalidParameter {
+                    field: f,
+                    value: v,
+                    reason: format!(
+                        "must lie in [{}, {}] N: no larger in size than the wheel's static load, {fz:.0} N (a larger negative offset lifts the wheel off the ground)",
+                        crate::error::compact((-fz).round()),
+                        crate::error::compact(fz.round())
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Corner indices of wheel names.
 pub fn corner_indices(names: &[String]) -> Result<Vec<usize>> {
     let mut out = Vec::new();
@@ -187,9 +250,8 @@ pub fn corner_indices(names: &[String]) -> Result<Vec<usize>> {
             "RR" => out.push(3),
             "ALL" => out.extend([0, 1, 2, 3]),
             other => {
-                return Err(Error::InvalidParameter {
+                return Err(Error::InvalidSetting {
                     field: "wheels".into(),
-                    value: f64::NAN,
                     reason: format!("`{other}` is not a wheel (FL, FR, RL, RR or all)"),
                 })
             }

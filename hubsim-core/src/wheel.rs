@@ -16,7 +16,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check;
 
 /// Floor of the relaxation speed \[m/s\]: zero, so that a tire at rest (no slip speed) keeps
 /// its deflection — a braked vehicle on a grade stays where its tires' compliance puts it.
@@ -47,23 +48,17 @@ impl TransientSlipParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range(
+        check(
             "tire_dynamics.relaxation_length_m",
             self.relaxation_length_m,
-            0.01,
-            5.0,
         )?;
-        check_range(
+        check(
             "tire_dynamics.low_speed_damping_ns_per_m",
             self.low_speed_damping_ns_per_m,
-            0.0,
-            1e5,
         )?;
-        check_range(
+        check(
             "tire_dynamics.low_speed_fade_mps",
             self.low_speed_fade_mps,
-            0.01,
-            10.0,
         )
     }
 

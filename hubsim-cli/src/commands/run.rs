@@ -111,6 +111,8 @@ pub fn setup(
     let p = &scenario.params;
     let stand = overrides.stand.unwrap_or(p.stand);
     let base = path.and_then(Path::parent);
+    // Every number in its range, every gear one the gearbox has, before anything is built.
+    p.validate().map_err(|e| locate(e, scenario, path))?;
     let vehicle = p.vehicle.build().map_err(|e| locate(e, scenario, path))?;
     let front = load_tire_ref(&p.tires.front, base).context("[tires] front")?;
     let rear = load_tire_ref(&p.tires.rear, base).context("[tires] rear")?;
@@ -200,6 +202,8 @@ pub fn setup(
         _ => p.cycle.clone(),
     };
     let cycle = super::cycle::load_cycle(&cycle_arg)?;
+    p.check_cycle_gears(&cycle)
+        .map_err(|e| locate(e, scenario, path))?;
     let lib = SurfaceLibrary::builtin();
     let surfaces = p
         .surface
@@ -226,12 +230,6 @@ pub fn setup(
                 scenario.source
             );
         };
-        if !(duration_s > 0.0 && duration_s <= 100_000.0) {
-            bail!(
-                "{}: duration_s = {duration_s}: must lie in (0, 100000] s",
-                scenario.source
-            );
-        }
         let initial = TimelineCommand {
             throttle: 0.0,
             brake: 0.0,
@@ -251,12 +249,6 @@ pub fn setup(
         headwind_mps: p.headwind_kmh / 3.6,
         ..RunSettings::default()
     };
-    if !(-50.0..=50.0).contains(&p.grade_pct) || !(-200.0..=200.0).contains(&p.headwind_kmh) {
-        bail!(
-            "{}: grade_pct must lie in [-50, 50] % and headwind_kmh in [-200, 200] km/h",
-            scenario.source
-        );
-    }
     Ok(Setup {
         stand,
         vehicle: road,

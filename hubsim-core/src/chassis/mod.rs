@@ -26,7 +26,7 @@ pub mod signals;
 pub use signals::{DynoSignals, GroundInput, StepSignals, VehicleCommand};
 
 use crate::brakes::BrakeParams;
-use crate::error::{check_range, Result};
+use crate::error::Result;
 use crate::rolling_resistance::RollingResistance;
 use crate::tire::Tire;
 use crate::vehicle::body::{self, BodyModel, BodyParams, BodyState, Bump};
@@ -133,28 +133,14 @@ impl Chassis {
     pub fn validate(&self) -> Result<()> {
         self.body.validate()?;
         for (i, b) in self.bumps.iter().enumerate() {
-            check_range(&format!("bump[{i}].length_m"), b.length_m, 0.01, 100.0)?;
-            check_range(&format!("bump[{i}].height_m"), b.height_m, -0.5, 0.5)?;
-            check_range(&format!("bump[{i}].at_m"), b.at_m, -1e7, 1e7)?;
+            b.validate(i)?;
         }
         self.brakes.validate()?;
         self.transient.validate()?;
-        for (i, corner) in ["FL", "FR", "RL", "RR"].iter().enumerate() {
-            let v = &self.vehicle;
-            check_range(
-                &format!("dynamic_radius_m[{corner}]"),
-                v.dynamic_radius_m[i],
-                0.1,
-                2.0,
-            )?;
-            check_range(
-                &format!("wheel_inertia_kgm2[{corner}]"),
-                v.wheel_inertia_kgm2[i],
-                0.01,
-                200.0,
-            )?;
-        }
-        Ok(())
+        crate::vehicle::check_wheels(
+            &self.vehicle.dynamic_radius_m,
+            &self.vehicle.wheel_inertia_kgm2,
+        )
     }
 
     /// Radius of wheel `i` \[m\].

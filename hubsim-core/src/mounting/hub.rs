@@ -66,9 +66,8 @@ impl DynoChoice {
                 "light_330kw" | "light" => DynoParams::light_330kw(),
                 "heavy_223kw" | "heavy" => DynoParams::heavy_223kw(),
                 other => {
-                    return Err(crate::Error::InvalidParameter {
+                    return Err(crate::Error::InvalidSetting {
                         field: "hub.dyno".into(),
-                        value: f64::NAN,
                         reason: format!(
                             "unknown dyno `{other}`; bundled: light_330kw (1.0 kg·m², 4200 N·m), heavy_223kw (8.8 kg·m², 8109 N·m), or give a [hub.dyno] table"
                         ),
@@ -197,6 +196,39 @@ impl Default for HubStandParams {
     }
 }
 
+impl HubStandParams {
+    /// Checks every value against its range in the signal table ([`crate::signals`]) — the
+    /// dyno's too — so that no value outside it builds a stand (the simulated inertia's
+    /// default, `J_wheel − J_hub`, is checked when the stand is built for a vehicle).
+    pub fn validate(&self) -> Result<()> {
+        use crate::parameter_ranges::check;
+        use crate::signals as sig;
+        let check_corner = |key: &str, i: usize, v: f64| {
+            let corner = ["FL", "FR", "RL", "RR"][i];
+            crate::parameter_ranges::check_at(key, &format!("{key}[{corner}]"), v)
+        };
+        self.dyno.resolve()?;
+        check(sig::HUB_INERTIA_KGM2.name, self.hub_inertia_kgm2)?;
+        check(sig::FLANGE_STIFFNESS_NM_PER_RAD.name, self.flange_stiffness_nm_per_rad)?;
+        check(sig::FLANGE_DAMPING_NMS_PER_RAD.name, self.flange_damping_nms_per_rad)?;
+        check(sig::TORQUE_NOISE_NM.name, self.torque_noise_nm)?;
+        check(sig::TORQUE_FILTER_MS.name, self.torque_filter_ms)?;
+        if let Some(j) = self.simulated_inertia_kgm2 {
+            for (i, v) in j.values().iter().enumerate() {
+                check_corner(sig::SIMULATED_INERTIA_KGM2.name, i, *v)?;
+            }
+        }
+        for (i, v) in self.damping_nms_per_rad.values().iter().enumerate() {
+            check_corner(sig::DAMPING_NMS_PER_RAD.name, i, *v)?;
+        }
+        check(sig::CONSTANT_SPEED_RPM.name, self.constant_speed_rpm)?;
+        check(sig::CONSTANT_TORQUE_NM.name, self.constant_torque_nm)?;
+        check(sig::LOW_SPEED_BAND_RADPS.name, self.low_speed_band_radps)?;
+        check(sig::FAULT_HOLD_S.name, self.fault_hold_s)?;
+        check(sig::RAMP_DOWN_RPM_PER_S.name, self.ramp_down_rpm_per_s)
+    }
+}
+
 /// The controller modes a scenario can choose for a driven run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -271,13 +303,8 @@ impl HubStand {
     /// rear): its tires, rolling resistance, transient slip, road load and geometry go into the
     /// controller model ([`ControllerParams::build`] checks the controller's part).
     pub fn new(chassis: &Chassis, driven: [bool; 2], p: &HubStandParams) -> Result<Self> {
+        p.validate()?;
         let dyno = p.dyno.resolve()?;
-        use crate::signals as sig;
-        sig::HUB_INERTIA_KGM2.check(p.hub_inertia_kgm2)?;
-        sig::FLANGE_STIFFNESS_NM_PER_RAD.check(p.flange_stiffness_nm_per_rad)?;
-        sig::FLANGE_DAMPING_NMS_PER_RAD.check(p.flange_damping_nms_per_rad)?;
-        sig::TORQUE_NOISE_NM.check(p.torque_noise_nm)?;
-        sig::TORQUE_FILTER_MS.check(p.torque_filter_ms)?;
         let controller = Self::controller_params(chassis, driven, p, &dyno)?.build()?;
         let mut stand = Self {
             controller,

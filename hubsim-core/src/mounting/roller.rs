@@ -29,7 +29,8 @@ use serde::Deserialize;
 
 use crate::chassis::contact;
 use crate::chassis::{Chassis, ChassisState, GroundInput, StepSignals};
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check;
 use crate::mounting::energy::EnergyAccount;
 use crate::mounting::road::advance_wheel;
 use crate::vehicle::static_and_transfer_loads_n;
@@ -80,6 +81,34 @@ pub struct RollerStandParams {
     pub drum_curvature: bool,
 }
 
+impl RollerStandParams {
+    /// Checks every given value against its range (`roller.*` in
+    /// [`crate::parameter_ranges`]) and that the set coefficients come all three or none.
+    pub fn validate(&self) -> Result<()> {
+        check("roller.drum_radius_m", self.drum_radius_m)?;
+        check("roller.base_inertia_kg", self.base_inertia_kg)?;
+        check("roller.motor_time_constant_ms", self.motor_time_constant_ms)?;
+        for (key, v) in [
+            ("roller.inertia_setting_kg", self.inertia_setting_kg),
+            ("roller.set_f0_n", self.set_f0_n),
+            ("roller.set_f1_n_per_kmh", self.set_f1_n_per_kmh),
+            ("roller.set_f2_n_per_kmh2", self.set_f2_n_per_kmh2),
+        ] {
+            if let Some(v) = v {
+                check(key, v)?;
+            }
+        }
+        let given = [self.set_f0_n, self.set_f1_n_per_kmh, self.set_f2_n_per_kmh2];
+        if given.iter().any(Option::is_some) && given.iter().any(Option::is_none) {
+            return Err(crate::Error::InvalidSetting {
+                field: "roller.set_f0_n".into(),
+                reason: "give all three set coefficients (set_f0_n, set_f1_n_per_kmh, set_f2_n_per_kmh2) or none".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for RollerStandParams {
     fn default() -> Self {
         Self {
@@ -120,14 +149,7 @@ impl RollerStand {
     /// Builds the stand for the vehicle of `chassis` driven on the axles `driven` (front,
     /// rear): the driven axles on the drums.
     pub fn new(chassis: &Chassis, driven: [bool; 2], p: &RollerStandParams) -> Result<Self> {
-        check_range("roller.drum_radius_m", p.drum_radius_m, 0.1, 5.0)?;
-        check_range("roller.base_inertia_kg", p.base_inertia_kg, 10.0, 1e5)?;
-        check_range(
-            "roller.motor_time_constant_ms",
-            p.motor_time_constant_ms,
-            0.1,
-            1000.0,
-        )?;
+        p.validate()?;
         let on_drums = driven;
         let veh = &chassis.vehicle;
         let mut curvature_factor = [1.0; 4];
@@ -144,7 +166,7 @@ impl RollerStand {
         let inertia_setting_kg = p
             .inertia_setting_kg
             .unwrap_or(veh.test_mass_kg + off_drum_mass);
-        check_range("roller.inertia_setting_kg", inertia_setting_kg, 100.0, 1e5)?;
+        check("roller.inertia_setting_kg", inertia_setting_kg)?;
         let mut stand = Self {
             drum_radius_m: p.drum_radius_m,
             base_inertia_kg: p.base_inertia_kg,
@@ -156,14 +178,6 @@ impl RollerStand {
         };
         let calculated = stand.calculated_set_load(chassis);
         let (f0, f1, f2) = calculated.wltp();
-        let given = [p.set_f0_n, p.set_f1_n_per_kmh, p.set_f2_n_per_kmh2];
-        if given.iter().any(Option::is_some) && given.iter().any(Option::is_none) {
-            return Err(crate::Error::InvalidParameter {
-                field: "roller.set_f0_n".into(),
-                value: f64::NAN,
-                reason: "give all three set coefficients (set_f0_n, set_f1_n_per_kmh, set_f2_n_per_kmh2) or none".into(),
-            });
-        }
         stand.set_load = RoadLoad {
             a_n: p.set_f0_n.unwrap_or(f0),
             b_n_per_mps: 3.6 * p.set_f1_n_per_kmh.unwrap_or(f1),

@@ -4,7 +4,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check;
 
 /// Clutch parameters as written in `[powertrain.clutch]`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -24,7 +25,7 @@ impl ClutchParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range("clutch.max_torque_nm", self.max_torque_nm, 1.0, 1e5)
+        check("powertrain.clutch.max_torque_nm", self.max_torque_nm)
     }
 
     /// Capacity at `engagement` (clamped to 0–1) [N·m].

@@ -10,7 +10,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check_at;
 use crate::vehicle::PerWheel;
 
 /// Half-shaft parameters as written in `[powertrain.shafts]`.
@@ -34,11 +35,14 @@ impl ShaftParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
+        let corners = ["FL", "FR", "RL", "RR"];
         for (i, k) in self.stiffness_nm_per_rad.values().iter().enumerate() {
-            check_range(&format!("shafts.stiffness_nm_per_rad[{i}]"), *k, 10.0, 1e7)?;
+            let key = "powertrain.shafts.stiffness_nm_per_rad";
+            check_at(key, &format!("{key}[{}]", corners[i]), *k)?;
         }
         for (i, c) in self.damping_nms_per_rad.values().iter().enumerate() {
-            check_range(&format!("shafts.damping_nms_per_rad[{i}]"), *c, 0.01, 1e5)?;
+            let key = "powertrain.shafts.damping_nms_per_rad";
+            check_at(key, &format!("{key}[{}]", corners[i]), *c)?;
         }
         Ok(())
     }

@@ -10,7 +10,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::check;
 
 /// Motor parameters as written in `[powertrain.motor]`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -52,28 +53,19 @@ impl MotorParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range("motor.max_torque_nm", self.max_torque_nm, 1.0, 1e5)?;
-        check_range("motor.max_power_kw", self.max_power_kw, 0.1, 1e4)?;
-        check_range(
-            "motor.max_regen_torque_nm",
+        check("powertrain.motor.max_torque_nm", self.max_torque_nm)?;
+        check("powertrain.motor.max_power_kw", self.max_power_kw)?;
+        check(
+            "powertrain.motor.max_regen_torque_nm",
             self.max_regen_torque_nm,
-            0.0,
-            1e5,
         )?;
-        check_range(
-            "motor.max_regen_power_kw",
-            self.max_regen_power_kw,
-            0.0,
-            1e4,
-        )?;
-        check_range("motor.inertia_kgm2", self.inertia_kgm2, 1e-4, 10.0)?;
-        check_range("motor.max_rpm", self.max_rpm, 100.0, 100_000.0)?;
-        check_range("motor.reduction_ratio", self.reduction_ratio, 0.5, 50.0)?;
-        check_range(
-            "motor.reduction_efficiency",
+        check("powertrain.motor.max_regen_power_kw", self.max_regen_power_kw)?;
+        check("powertrain.motor.inertia_kgm2", self.inertia_kgm2)?;
+        check("powertrain.motor.max_rpm", self.max_rpm)?;
+        check("powertrain.motor.reduction_ratio", self.reduction_ratio)?;
+        check(
+            "powertrain.motor.reduction_efficiency",
             self.reduction_efficiency,
-            0.5,
-            1.0,
         )
     }
 

@@ -8,7 +8,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_positive, check_range, Error, Result};
+use crate::error::{check_range, Error, Result};
+use crate::parameter_ranges::{check, check_at};
 use crate::units::rpm_to_radps;
 
 /// Engine parameters as written in `[powertrain.engine]`.
@@ -74,13 +75,19 @@ impl EngineParams {
 
     /// Validates the parameters and builds the engine.
     pub fn build(&self) -> Result<Engine> {
-        check_curve("full_load_nm", &self.full_load_nm, 0.0, 1e5)?;
-        check_curve("motoring_nm", &self.motoring_nm, -1e5, 0.0)?;
-        check_range("idle_rpm", self.idle_rpm, 100.0, 3000.0)?;
-        check_range("max_rpm", self.max_rpm, self.idle_rpm + 100.0, 30_000.0)?;
-        check_positive("inertia_kgm2", self.inertia_kgm2)?;
-        check_range("idle_kp_per_rpm", self.idle_kp_per_rpm, 0.0, 1.0)?;
-        check_range("idle_ki_per_rpm_s", self.idle_ki_per_rpm_s, 0.0, 10.0)?;
+        check_curve("powertrain.engine.full_load_nm", &self.full_load_nm)?;
+        check_curve("powertrain.engine.motoring_nm", &self.motoring_nm)?;
+        check("powertrain.engine.idle_rpm", self.idle_rpm)?;
+        check("powertrain.engine.max_rpm", self.max_rpm)?;
+        check_range(
+            "powertrain.engine.max_rpm",
+            self.max_rpm,
+            self.idle_rpm + 100.0,
+            30_000.0,
+        )?;
+        check("powertrain.engine.inertia_kgm2", self.inertia_kgm2)?;
+        check("powertrain.engine.idle_kp_per_rpm", self.idle_kp_per_rpm)?;
+        check("powertrain.engine.idle_ki_per_rpm_s", self.idle_ki_per_rpm_s)?;
         Ok(Engine {
             params: self.clone(),
             full_load: Curve::new(&self.full_load_nm),
@@ -89,17 +96,25 @@ impl EngineParams {
     }
 }
 
-fn check_curve(field: &str, curve: &[[f64; 2]], min_nm: f64, max_nm: f64) -> Result<()> {
+/// Checks a `[[rpm, N·m], …]` curve of the table key `field`: the speeds against
+/// `powertrain.engine.curve_rpm` and increasing, the torques against `field`'s range.
+fn check_curve(field: &str, curve: &[[f64; 2]]) -> Result<()> {
     if curve.len() < 2 {
-        return Err(Error::InvalidParameter {
+        return Err(Error::InvalidSetting {
             field: field.into(),
-            value: curve.len() as f64,
-            reason: "needs at least two [rpm, N·m] points".into(),
+            reason: format!(
+                "{} point(s) given: needs at least two [rpm, N·m] points",
+                curve.len()
+            ),
         });
     }
     for (i, p) in curve.iter().enumerate() {
-        check_range(&format!("{field}[{i}] rpm"), p[0], 0.0, 30_000.0)?;
-        check_range(&format!("{field}[{i}] N·m"), p[1], min_nm, max_nm)?;
+        check_at(
+            "powertrain.engine.curve_rpm",
+            &format!("{field}[{i}] rpm"),
+            p[0],
+        )?;
+        check_at(field, &format!("{field}[{i}] N·m"), p[1])?;
         if i > 0 && p[0] <= curve[i - 1][0] {
             return Err(Error::InvalidParameter {
                 field: format!("{field}[{i}] rpm"),

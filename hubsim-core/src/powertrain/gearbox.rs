@@ -7,7 +7,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_range, Error, Result};
+use crate::error::{Error, Result};
+use crate::parameter_ranges::{check, check_at};
 
 /// Gearbox parameters as written in `[powertrain.gearbox]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -56,41 +57,30 @@ impl GearboxParams {
     /// Validates.
     pub fn validate(&self) -> Result<()> {
         if self.ratios.is_empty() || self.ratios.len() > 12 {
-            return Err(Error::InvalidParameter {
-                field: "gearbox.ratios".into(),
-                value: self.ratios.len() as f64,
-                reason: "give 1 to 12 gear ratios".into(),
+            return Err(Error::InvalidSetting {
+                field: "powertrain.gearbox.ratios".into(),
+                reason: format!("{} ratios given: give 1 to 12 gear ratios", self.ratios.len()),
             });
         }
         for (i, r) in self.ratios.iter().enumerate() {
-            check_range(&format!("gearbox.ratios[{i}]"), *r, 0.1, 20.0)?;
+            let field = format!("powertrain.gearbox.ratios[{i}]");
+            check_at("powertrain.gearbox.ratios", &field, *r)?;
         }
-        check_range("gearbox.efficiency", self.efficiency, 0.5, 1.0)?;
-        check_range(
-            "gearbox.final_drive_ratio",
-            self.final_drive_ratio,
-            0.5,
-            20.0,
-        )?;
-        check_range(
-            "gearbox.final_drive_efficiency",
+        check("powertrain.gearbox.efficiency", self.efficiency)?;
+        check("powertrain.gearbox.final_drive_ratio", self.final_drive_ratio)?;
+        check(
+            "powertrain.gearbox.final_drive_efficiency",
             self.final_drive_efficiency,
-            0.5,
-            1.0,
         )?;
-        check_range(
-            "gearbox.input_inertia_kgm2",
+        check(
+            "powertrain.gearbox.input_inertia_kgm2",
             self.input_inertia_kgm2,
-            1e-4,
-            10.0,
         )?;
-        check_range(
-            "gearbox.output_inertia_kgm2",
+        check(
+            "powertrain.gearbox.output_inertia_kgm2",
             self.output_inertia_kgm2,
-            1e-3,
-            100.0,
         )?;
-        check_range("gearbox.shift_time_s", self.shift_time_s, 0.05, 5.0)
+        check("powertrain.gearbox.shift_time_s", self.shift_time_s)
     }
 
     /// Number of forward gears.

@@ -17,7 +17,8 @@
 use serde::Deserialize;
 
 use super::AxleGeometry;
-use crate::error::{check_range, Result};
+use crate::error::Result;
+use crate::parameter_ranges::{check, check_at};
 use crate::units::G_MPS2;
 
 /// Suspension and body parameters as written in `[body]`.
@@ -87,36 +88,11 @@ impl BodyParams {
 
     /// Validates.
     pub fn validate(&self) -> Result<()> {
-        check_range(
-            "body.front_stiffness_n_per_m",
-            self.front_stiffness_n_per_m,
-            1e3,
-            1e7,
-        )?;
-        check_range(
-            "body.rear_stiffness_n_per_m",
-            self.rear_stiffness_n_per_m,
-            1e3,
-            1e7,
-        )?;
-        check_range(
-            "body.front_damping_ns_per_m",
-            self.front_damping_ns_per_m,
-            0.0,
-            1e6,
-        )?;
-        check_range(
-            "body.rear_damping_ns_per_m",
-            self.rear_damping_ns_per_m,
-            0.0,
-            1e6,
-        )?;
-        check_range(
-            "body.pitch_inertia_kgm2",
-            self.pitch_inertia_kgm2,
-            10.0,
-            1e6,
-        )
+        check("body.front_stiffness_n_per_m", self.front_stiffness_n_per_m)?;
+        check("body.rear_stiffness_n_per_m", self.rear_stiffness_n_per_m)?;
+        check("body.front_damping_ns_per_m", self.front_damping_ns_per_m)?;
+        check("body.rear_damping_ns_per_m", self.rear_damping_ns_per_m)?;
+        check("body.pitch_inertia_kgm2", self.pitch_inertia_kgm2)
     }
 }
 
@@ -131,6 +107,20 @@ pub struct Bump {
     pub height_m: f64,
     /// Length along the road \[m\].
     pub length_m: f64,
+}
+
+impl Bump {
+    /// Validates entry `i` of `[[bump]]` (the error names `bump[i].key`).
+    pub fn validate(&self, i: usize) -> Result<()> {
+        for (key, v) in [
+            ("at_m", self.at_m),
+            ("height_m", self.height_m),
+            ("length_m", self.length_m),
+        ] {
+            check_at(&format!("bump[].{key}"), &format!("bump[{i}].{key}"), v)?;
+        }
+        Ok(())
+    }
 }
 
 /// Road height and its slope along the road at `s_m` for a list of bumps.

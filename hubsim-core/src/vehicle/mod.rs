@@ -11,6 +11,7 @@ pub use road_load::{RoadLoad, RoadLoadParams, V_SMOOTH_MPS};
 use serde::Deserialize;
 
 use crate::error::{check_range, Error, Result};
+use crate::parameter_ranges::{check, check_at};
 
 /// A per-wheel value: one number for all four wheels, or `[FL, FR, RL, RR]`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -114,34 +115,22 @@ pub struct Vehicle {
 impl VehicleParams {
     /// Validates and converts once.
     pub fn build(&self) -> Result<Vehicle> {
-        check_range("test_mass_kg", self.test_mass_kg, 50.0, 100_000.0)?;
+        check("vehicle.test_mass_kg", self.test_mass_kg)?;
         if let Some(m) = self.mass_in_running_order_kg {
-            check_range("mass_in_running_order_kg", m, 50.0, 100_000.0)?;
+            check("vehicle.mass_in_running_order_kg", m)?;
         }
         let road_load = self.road_load.build()?;
-        check_range("wheelbase_m", self.wheelbase_m, 0.5, 20.0)?;
-        check_range("cg_height_m", self.cg_height_m, 0.05, 5.0)?;
-        check_range(
-            "front_axle_load_share",
-            self.front_axle_load_share,
-            0.05,
-            0.95,
-        )?;
+        check("vehicle.wheelbase_m", self.wheelbase_m)?;
+        check("vehicle.cg_height_m", self.cg_height_m)?;
+        check("vehicle.front_axle_load_share", self.front_axle_load_share)?;
         let radius = self.dynamic_radius_m.values();
         let inertia = self.wheel_inertia_kgm2.values();
-        for (i, corner) in ["FL", "FR", "RL", "RR"].iter().enumerate() {
-            check_range(&format!("dynamic_radius_m[{corner}]"), radius[i], 0.1, 2.0)?;
-            check_range(
-                &format!("wheel_inertia_kgm2[{corner}]"),
-                inertia[i],
-                0.01,
-                200.0,
-            )?;
-        }
+        check_wheels(&radius, &inertia)?;
         let from_wheels: f64 = (0..4).map(|i| inertia[i] / (radius[i] * radius[i])).sum();
         let (rotational_mass_kg, source) = match self.rotational_mass {
             RotationalMassSpec::Given(m) => {
-                check_range("rotational_mass", m, 0.0, 0.5 * self.test_mass_kg)?;
+                check("vehicle.rotational_mass", m)?;
+                check_range("vehicle.rotational_mass", m, 0.0, 0.5 * self.test_mass_kg)?;
                 (m, "given")
             }
             RotationalMassSpec::Rule(RotationalMassRule::FromWheels) => {
@@ -151,9 +140,8 @@ impl VehicleParams {
                 match self.mass_in_running_order_kg {
                     Some(mro) => (three_percent_rule_kg(mro), "three_percent"),
                     None => {
-                        return Err(Error::InvalidParameter {
-                            field: "rotational_mass".into(),
-                            value: f64::NAN,
+                        return Err(Error::InvalidSetting {
+                            field: "vehicle.rotational_mass".into(),
                             reason: "\"three_percent\" needs mass_in_running_order_kg".into(),
                         })
                     }
@@ -175,6 +163,17 @@ impl VehicleParams {
             wheel_inertia_kgm2: inertia,
         })
     }
+}
+
+/// Checks the per-wheel dynamic radii and inertias against their ranges, naming the corner
+/// (`vehicle.dynamic_radius_m[RL]`).
+pub fn check_wheels(radius_m: &[f64; 4], inertia_kgm2: &[f64; 4]) -> Result<()> {
+    for (i, corner) in ["FL", "FR", "RL", "RR"].iter().enumerate() {
+        let (r, j) = ("vehicle.dynamic_radius_m", "vehicle.wheel_inertia_kgm2");
+        check_at(r, &format!("{r}[{corner}]"), radius_m[i])?;
+        check_at(j, &format!("{j}[{corner}]"), inertia_kgm2[i])?;
+    }
+    Ok(())
 }
 
 /// WLTP default rotational mass: 3 % of (mass in running order + 25 kg) (D3).

@@ -13,7 +13,8 @@
 
 use serde::Deserialize;
 
-use crate::error::{check_finite, check_range, Error, Result};
+use crate::error::{Error, Result};
+use crate::parameter_ranges::check;
 use crate::units::G_MPS2;
 
 /// Speed scale of the smooth sign of `f0` [m/s].
@@ -54,20 +55,26 @@ impl RoadLoadParams {
         let wltp = (self.f0_n, self.f1_n_per_kmh, self.f2_n_per_kmh2);
         let si = (self.a_n, self.b_n_per_mps, self.c_n_per_mps2);
         let (a, b, c) = match (wltp, si) {
-            ((Some(f0), Some(f1), Some(f2)), (None, None, None)) => (f0, f1 * 3.6, f2 * 3.6 * 3.6),
-            ((None, None, None), (Some(a), Some(b), Some(c))) => (a, b, c),
+            ((Some(f0), Some(f1), Some(f2)), (None, None, None)) => {
+                check("vehicle.road_load.f0_n", f0)?;
+                check("vehicle.road_load.f1_n_per_kmh", f1)?;
+                check("vehicle.road_load.f2_n_per_kmh2", f2)?;
+                (f0, f1 * 3.6, f2 * 3.6 * 3.6)
+            }
+            ((None, None, None), (Some(a), Some(b), Some(c))) => {
+                check("vehicle.road_load.a_n", a)?;
+                check("vehicle.road_load.b_n_per_mps", b)?;
+                check("vehicle.road_load.c_n_per_mps2", c)?;
+                (a, b, c)
+            }
             _ => {
-                return Err(Error::InvalidParameter {
-                    field: "road_load".into(),
-                    value: f64::NAN,
+                return Err(Error::InvalidSetting {
+                    field: "vehicle.road_load".into(),
                     reason: "give all of f0_n, f1_n_per_kmh, f2_n_per_kmh2 (WLTP) or all of a_n, b_n_per_mps, c_n_per_mps2 (SI), not a mix"
                         .into(),
                 })
             }
         };
-        check_range("road_load.f0", a, 0.0, 1e5)?;
-        check_finite("road_load.f1", b)?;
-        check_range("road_load.f2", c, 0.0, 1e3)?;
         Ok(RoadLoad {
             a_n: a,
             b_n_per_mps: b,
