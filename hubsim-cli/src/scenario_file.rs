@@ -98,7 +98,9 @@ impl KeyLines {
 
 /// A key or header without quotes and blanks (`"a" . b` → `a.b`).
 fn clean(k: &str) -> String {
-    k.chars().filter(|c| !c.is_whitespace() && *c != '"').collect()
+    k.chars()
+        .filter(|c| !c.is_whitespace() && *c != '"')
+        .collect()
 }
 
 /// The line without its `#` comment (a `#` inside a string stays).

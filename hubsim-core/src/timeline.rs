@@ -52,7 +52,13 @@ impl TimelineEvent {
                 reason: "give one of brake, brake_pressure_bar, brake_torque_nm".into(),
             });
         }
-        let check = |key: &str, v: f64| check_at(&format!("timeline[].{key}"), &format!("timeline[{i}].{key}"), v);
+        let check = |key: &str, v: f64| {
+            check_at(
+                &format!("timeline[].{key}"),
+                &format!("timeline[{i}].{key}"),
+                v,
+            )
+        };
         check("t_s", self.t_s)?;
         check("ramp_s", self.ramp_s)?;
         for (key, v) in [

@@ -56,10 +56,7 @@ impl TransientSlipParams {
             "tire_dynamics.low_speed_damping_ns_per_m",
             self.low_speed_damping_ns_per_m,
         )?;
-        check(
-            "tire_dynamics.low_speed_fade_mps",
-            self.low_speed_fade_mps,
-        )
+        check("tire_dynamics.low_speed_fade_mps", self.low_speed_fade_mps)
     }
 
     /// The transient slip κ' of deflection `u_m`.

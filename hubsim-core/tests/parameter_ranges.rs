@@ -62,9 +62,14 @@ struct Fields<'a> {
 
 impl<'de> de::MapAccess<'de> for Fields<'_> {
     type Error = DeError;
-    fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, DeError> {
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, DeError> {
         match self.fields.get(self.next) {
-            Some(f) => seed.deserialize(IntoDeserializer::<DeError>::into_deserializer(*f)).map(Some),
+            Some(f) => seed
+                .deserialize(IntoDeserializer::<DeError>::into_deserializer(*f))
+                .map(Some),
             None => Ok(None),
         }
     }
@@ -82,7 +87,10 @@ struct Elements<'a> {
 
 impl<'de> de::SeqAccess<'de> for Elements<'_> {
     type Error = DeError;
-    fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Result<Option<T::Value>, DeError> {
+    fn next_element_seed<T: DeserializeSeed<'de>>(
+        &mut self,
+        seed: T,
+    ) -> Result<Option<T::Value>, DeError> {
         if self.left == 0 {
             return Ok(None);
         }
@@ -117,7 +125,11 @@ impl<'de> de::VariantAccess<'de> for FirstVariant {
     fn tuple_variant<V: Visitor<'de>>(self, _: usize, _: V) -> Result<V::Value, DeError> {
         Err(de::Error::custom("tuple variants are not probed"))
     }
-    fn struct_variant<V: Visitor<'de>>(self, _: &'static [&'static str], _: V) -> Result<V::Value, DeError> {
+    fn struct_variant<V: Visitor<'de>>(
+        self,
+        _: &'static [&'static str],
+        _: V,
+    ) -> Result<V::Value, DeError> {
         Err(de::Error::custom("struct variants are not probed"))
     }
 }
@@ -176,10 +188,16 @@ impl<'de> de::Deserializer<'de> for Probe<'_> {
         v.visit_some(self)
     }
     fn deserialize_seq<V: Visitor<'de>>(self, v: V) -> Result<V::Value, DeError> {
-        v.visit_seq(Elements { probe: self, left: 1 })
+        v.visit_seq(Elements {
+            probe: self,
+            left: 1,
+        })
     }
     fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, v: V) -> Result<V::Value, DeError> {
-        v.visit_seq(Elements { probe: self, left: len })
+        v.visit_seq(Elements {
+            probe: self,
+            left: len,
+        })
     }
     fn deserialize_struct<V: Visitor<'de>>(
         self,
@@ -245,16 +263,25 @@ fn every_numeric_scenario_key_has_a_range_and_every_range_a_key() {
         .iter()
         .filter(|k| parameter_ranges::find(k).is_none())
         .collect();
-    assert!(missing.is_empty(), "keys without a range in parameter_ranges.rs: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "keys without a range in parameter_ranges.rs: {missing:?}"
+    );
     // The speed column of the engine's curves has its own entry; every other range is a key.
     let stale: Vec<&str> = parameter_ranges::all()
         .iter()
         .map(|r| r.key)
         .filter(|k| !keys.contains(*k) && *k != "powertrain.engine.curve_rpm")
         .collect();
-    assert!(stale.is_empty(), "ranges of keys a scenario does not have: {stale:?}");
+    assert!(
+        stale.is_empty(),
+        "ranges of keys a scenario does not have: {stale:?}"
+    );
     for r in parameter_ranges::all() {
-        assert!(r.min <= r.max && r.min.is_finite() && r.max.is_finite(), "{r:?}");
+        assert!(
+            r.min <= r.max && r.min.is_finite() && r.max.is_finite(),
+            "{r:?}"
+        );
         assert!(!r.unit.is_empty() && !r.description.is_empty(), "{r:?}");
     }
 }
@@ -382,7 +409,11 @@ fn set(t: &mut toml::Table, key: &str, value: f64) {
     };
     if last.starts_with("a_n") || last.starts_with("b_n") || last.starts_with("c_n") {
         // The SI set replaces the WLTP one.
-        for (k, x) in [("a_n", 120.0), ("b_n_per_mps", 1.08), ("c_n_per_mps2", 0.4536)] {
+        for (k, x) in [
+            ("a_n", 120.0),
+            ("b_n_per_mps", 1.08),
+            ("c_n_per_mps2", 0.4536),
+        ] {
             node.insert(k.into(), x.into());
         }
         for k in ["f0_n", "f1_n_per_kmh", "f2_n_per_kmh2"] {
@@ -399,7 +430,8 @@ fn set(t: &mut toml::Table, key: &str, value: f64) {
 fn validate_with(key: &str, value: f64) -> Result<(), String> {
     let mut t = base();
     set(&mut t, key, value);
-    let p = ScenarioParams::deserialize(toml::Value::Table(t)).map_err(|e| format!("deserialize: {e}"))?;
+    let p = ScenarioParams::deserialize(toml::Value::Table(t))
+        .map_err(|e| format!("deserialize: {e}"))?;
     p.validate().map_err(|e| e.to_string())
 }
 

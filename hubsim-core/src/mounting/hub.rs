@@ -209,8 +209,14 @@ impl HubStandParams {
         };
         self.dyno.resolve()?;
         check(sig::HUB_INERTIA_KGM2.name, self.hub_inertia_kgm2)?;
-        check(sig::FLANGE_STIFFNESS_NM_PER_RAD.name, self.flange_stiffness_nm_per_rad)?;
-        check(sig::FLANGE_DAMPING_NMS_PER_RAD.name, self.flange_damping_nms_per_rad)?;
+        check(
+            sig::FLANGE_STIFFNESS_NM_PER_RAD.name,
+            self.flange_stiffness_nm_per_rad,
+        )?;
+        check(
+            sig::FLANGE_DAMPING_NMS_PER_RAD.name,
+            self.flange_damping_nms_per_rad,
+        )?;
         check(sig::TORQUE_NOISE_NM.name, self.torque_noise_nm)?;
         check(sig::TORQUE_FILTER_MS.name, self.torque_filter_ms)?;
         if let Some(j) = self.simulated_inertia_kgm2 {

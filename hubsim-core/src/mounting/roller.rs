@@ -30,9 +30,9 @@ use serde::Deserialize;
 use crate::chassis::contact;
 use crate::chassis::{Chassis, ChassisState, GroundInput, StepSignals};
 use crate::error::Result;
-use crate::parameter_ranges::check;
 use crate::mounting::energy::EnergyAccount;
 use crate::mounting::road::advance_wheel;
+use crate::parameter_ranges::check;
 use crate::vehicle::static_and_transfer_loads_n;
 use crate::vehicle::RoadLoad;
 

@@ -59,7 +59,10 @@ impl MotorParams {
             "powertrain.motor.max_regen_torque_nm",
             self.max_regen_torque_nm,
         )?;
-        check("powertrain.motor.max_regen_power_kw", self.max_regen_power_kw)?;
+        check(
+            "powertrain.motor.max_regen_power_kw",
+            self.max_regen_power_kw,
+        )?;
         check("powertrain.motor.inertia_kgm2", self.inertia_kgm2)?;
         check("powertrain.motor.max_rpm", self.max_rpm)?;
         check("powertrain.motor.reduction_ratio", self.reduction_ratio)?;

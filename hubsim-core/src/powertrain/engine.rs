@@ -87,7 +87,10 @@ impl EngineParams {
         )?;
         check("powertrain.engine.inertia_kgm2", self.inertia_kgm2)?;
         check("powertrain.engine.idle_kp_per_rpm", self.idle_kp_per_rpm)?;
-        check("powertrain.engine.idle_ki_per_rpm_s", self.idle_ki_per_rpm_s)?;
+        check(
+            "powertrain.engine.idle_ki_per_rpm_s",
+            self.idle_ki_per_rpm_s,
+        )?;
         Ok(Engine {
             params: self.clone(),
             full_load: Curve::new(&self.full_load_nm),

@@ -59,7 +59,10 @@ impl GearboxParams {
         if self.ratios.is_empty() || self.ratios.len() > 12 {
             return Err(Error::InvalidSetting {
                 field: "powertrain.gearbox.ratios".into(),
-                reason: format!("{} ratios given: give 1 to 12 gear ratios", self.ratios.len()),
+                reason: format!(
+                    "{} ratios given: give 1 to 12 gear ratios",
+                    self.ratios.len()
+                ),
             });
         }
         for (i, r) in self.ratios.iter().enumerate() {
@@ -67,7 +70,10 @@ impl GearboxParams {
             check_at("powertrain.gearbox.ratios", &field, *r)?;
         }
         check("powertrain.gearbox.efficiency", self.efficiency)?;
-        check("powertrain.gearbox.final_drive_ratio", self.final_drive_ratio)?;
+        check(
+            "powertrain.gearbox.final_drive_ratio",
+            self.final_drive_ratio,
+        )?;
         check(
             "powertrain.gearbox.final_drive_efficiency",
             self.final_drive_efficiency,

@@ -1,0 +1,356 @@
+//! Issue 12: scenario values that were accepted and gave nonsense (a negative start speed, a
+//! clutch engaged 500 %, gear 255 as neutral, a NaN load offset, a roller that runs away,
+//! inertias of 1e308, a surface change that never fires) are refused in one line naming where
+//! (the file's line in its section, or the `--set`), the key, the value and the range; messages
+//! about non-numbers never claim a value was NaN.
+
+use super::{bad_input, hubsim, tmp};
+
+const TIP_IN: &str = "examples/scenarios/tip-in-road.toml";
+
+/// `hubsim run TIP_IN --set <set>`: refused, one line; returns it.
+fn refused_set(scenario: &str, sets: &[&str]) -> String {
+    let out = tmp("validation-out");
+    let mut args = vec!["run", scenario, "--out", out.to_str().expect("utf8")];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let e = bad_input(&args);
+    assert_eq!(e.lines().filter(|l| !l.trim().is_empty()).count(), 1, "{e}");
+    e.trim().to_string()
+}
+
+/// A copy of the tip-in with `edit` applied, refused; returns the line and the file's text.
+fn refused_file(name: &str, edit: impl Fn(&str) -> String) -> (String, String) {
+    let text = edit(&std::fs::read_to_string(super::root().join(TIP_IN)).expect("tip-in"));
+    let path = tmp(name);
+    std::fs::write(&path, &text).expect("write");
+    let e = refused_set(path.to_str().expect("utf8"), &[]);
+    (e, text)
+}
+
+/// The 1-based line of the `n`-th (0-based) line of `text` that starts with `prefix`.
+fn line_of(text: &str, prefix: &str, n: usize) -> usize {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim_start().starts_with(prefix))
+        .nth(n)
+        .map(|(i, _)| i + 1)
+        .expect("line")
+}
+
+#[test]
+fn initial_speed_out_of_range_or_nan_is_refused_naming_the_set() {
+    // −100 km/h (a distance of −88 m), 1e6 km/h (an 8.66e6 rpm dyno set-point), NaN.
+    for (v, shown) in [("-100", "-100"), ("1e6", "1e6"), ("nan", "NaN")] {
+        let set = format!("initial_speed_kmh={v}");
+        let e = refused_set(TIP_IN, &[&set]);
+        assert!(e.starts_with(&format!("error: --set {set}: ")), "{e}");
+        assert!(
+            e.contains(&format!("parameter `initial_speed_kmh` = {shown}:")),
+            "{e}"
+        );
+        assert!(e.contains("[0, 500] km/h"), "{e}");
+    }
+}
+
+#[test]
+fn initial_clutch_outside_zero_to_one_is_refused() {
+    for v in ["5", "-3", "inf", "-inf"] {
+        let e = refused_set(TIP_IN, &[&format!("initial_clutch={v}")]);
+        assert!(
+            e.contains(&format!("parameter `initial_clutch` = {v}:")),
+            "{e}"
+        );
+        assert!(e.contains("[0, 1]"), "{e}");
+    }
+}
+
+#[test]
+fn a_gear_the_gearbox_does_not_have_is_refused_not_neutral() {
+    // The reference gearbox has six ratios: gears 0 (neutral) to 6.
+    for g in ["7", "12", "255"] {
+        let e = refused_set(TIP_IN, &[&format!("initial_gear={g}")]);
+        assert!(
+            e.contains(&format!("parameter `initial_gear` = {g}:")),
+            "{e}"
+        );
+        assert!(e.contains("[0, 6]") && e.contains("6 gears"), "{e}");
+    }
+    // With a four-speed box gear 5 is refused as well, counted from the ratios.
+    let e = refused_set(
+        TIP_IN,
+        &[
+            "powertrain.gearbox.ratios=[3.5, 2.0, 1.3, 1.0]",
+            "initial_gear=5",
+        ],
+    );
+    assert!(e.contains("[0, 4]") && e.contains("4 gears"), "{e}");
+    // The timeline's gears too, at the entry's own line.
+    let (e, text) = refused_file("gear9.toml", |t| {
+        t.replace("throttle = 0.5 ", "gear = 9\nthrottle = 0.5 ")
+    });
+    let line = line_of(&text, "gear = 9", 0);
+    assert!(
+        e.contains(&format!(
+            "gear9.toml:{line}: parameter `timeline[1].gear` = 9"
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_cycle_prescribing_a_gear_beyond_the_gearbox_is_refused() {
+    let csv = tmp("gear9.csv");
+    std::fs::write(
+        &csv,
+        "time_s,speed_kmh,gear\n0,0,1\n1,5,1\n2,10,9\n3,10,9\n4,0,1\n",
+    )
+    .expect("csv");
+    let set = format!("cycle={}", csv.display());
+    let e = refused_set("examples/scenarios/wltc-road.toml", &[&set]);
+    assert!(e.contains("prescribes gear 9 at t = 2 s"), "{e}");
+    assert!(e.contains("6 gears") && e.contains("[0, 6]"), "{e}");
+    assert!(e.contains(&format!("--set {set}")), "{e}");
+}
+
+#[test]
+fn load_offsets_must_be_numbers_no_larger_than_the_static_wheel_load() {
+    let e = refused_set(
+        TIP_IN,
+        &["load_offset=[{t_s = 0, offsets_n = [nan, 0, 0, 0]}]"],
+    );
+    assert!(
+        e.contains("parameter `load_offset[0].offsets_n[FL]` = NaN: must be a finite number"),
+        "{e}"
+    );
+    // Static load on each front wheel: m·g·share/2 = 1450·9.80665·0.61/2 = 4337 N; each rear
+    // wheel 1450·9.80665·0.39/2 = 2773 N. Lifting a rear wheel by 3000 N is refused…
+    let e = refused_set(
+        TIP_IN,
+        &["load_offset=[{t_s = 1, offsets_n = [0, 0, -3000, 0]}]"],
+    );
+    assert!(
+        e.contains("parameter `load_offset[0].offsets_n[RL]` = -3000: must lie in [-2773, 2773] N"),
+        "{e}"
+    );
+    // …and so is adding more than the front wheel's own.
+    let e = refused_set(
+        TIP_IN,
+        &["load_offset=[{t_s = 1, offsets_n = [4400, 0, 0, 0]}]"],
+    );
+    assert!(e.contains("[-4337, 4337] N"), "{e}");
+    // Within them, it runs.
+    let out = tmp("offset-ok");
+    let ok = hubsim(&[
+        "run",
+        TIP_IN,
+        "--set",
+        "duration_s=0.2",
+        "--set",
+        "load_offset=[{t_s = 0.1, offsets_n = [-2000, 2000, -1000, 1000]}]",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+}
+
+#[test]
+fn roller_set_coefficients_that_run_away_or_are_nan_are_refused() {
+    // A negative f2 accelerates the vehicle without bound (4e263 m before).
+    let e = refused_set(
+        TIP_IN,
+        &[
+            "stand=roller",
+            "roller.set_f0_n=10",
+            "roller.set_f1_n_per_kmh=0.1",
+            "roller.set_f2_n_per_kmh2=-1",
+        ],
+    );
+    assert!(
+        e.contains("parameter `roller.set_f2_n_per_kmh2` = -1: must lie in [0, 50] N/(km/h)²"),
+        "{e}"
+    );
+    let e = refused_set(
+        TIP_IN,
+        &[
+            "stand=roller",
+            "roller.set_f0_n=nan",
+            "roller.set_f1_n_per_kmh=0.1",
+            "roller.set_f2_n_per_kmh2=0.03",
+        ],
+    );
+    assert!(
+        e.contains("parameter `roller.set_f0_n` = NaN: must be a finite number"),
+        "{e}"
+    );
+    // A [roller] section out of range is refused on the road too: nothing skips validation.
+    let e = refused_set(TIP_IN, &["roller.drum_radius_m=-1"]);
+    assert!(e.contains("parameter `roller.drum_radius_m` = -1"), "{e}");
+}
+
+#[test]
+fn inertias_and_masses_of_1e308_are_refused_and_printed_compactly() {
+    for key in [
+        "vehicle.test_mass_kg",
+        "vehicle.wheel_inertia_kgm2",
+        "powertrain.engine.inertia_kgm2",
+        "powertrain.gearbox.input_inertia_kgm2",
+        "powertrain.gearbox.output_inertia_kgm2",
+        "powertrain.motor.inertia_kgm2",
+        "body.pitch_inertia_kgm2",
+        "hub.hub_inertia_kgm2",
+        "hub.simulated_inertia_kgm2",
+        "roller.base_inertia_kg",
+        "roller.inertia_setting_kg",
+    ] {
+        let e = refused_set(TIP_IN, &[&format!("{key}=1e308")]);
+        assert!(e.contains(&format!("parameter `{key}")), "{e}");
+        assert!(e.contains("= 1e308: must lie in ["), "{e}");
+        assert!(!e.contains("000000000000"), "309 digits: {e}");
+    }
+    let e = refused_set(TIP_IN, &["hub.dyno={rotor_inertia_kgm2 = 1e308, peak_torque_nm = 4200, peak_power_kw = 330, max_acceleration_rpm_per_s = 38000, torque_time_constant_s = 0.001, speed_kp_nms = 377, speed_ki_nm = 28000}"]);
+    assert!(
+        e.contains(
+            "parameter `hub.dyno.rotor_inertia_kgm2` = 1e308: must lie in [0.01, 1000] kg·m²"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn surface_changes_that_never_fire_or_name_no_wheel_are_refused() {
+    let e = refused_set(
+        TIP_IN,
+        &[r#"surface_change=[{t_s = nan, wheels = ["FL"], surface = "snow"}]"#],
+    );
+    assert!(
+        e.contains("parameter `surface_change[0].t_s` = NaN: must be a finite number"),
+        "{e}"
+    );
+    let e = refused_set(
+        TIP_IN,
+        &[r#"surface_change=[{t_s = 1, wheels = [], surface = "snow"}]"#],
+    );
+    assert!(
+        e.contains("parameter `surface_change[0].wheels`: no wheel given"),
+        "{e}"
+    );
+    let e = refused_set(
+        TIP_IN,
+        &[r#"surface_change=[{t_s = 1, at_m = 3, wheels = ["FL"], surface = "snow"}]"#],
+    );
+    assert!(
+        e.contains("parameter `surface_change[0]`: give exactly one of t_s and at_m"),
+        "{e}"
+    );
+}
+
+#[test]
+fn messages_about_non_numbers_never_claim_nan() {
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["vehicle.road_load.a_n=3"],
+            "parameter `vehicle.road_load`: give all of",
+        ),
+        (
+            &["hub.dyno=\"huge\""],
+            "parameter `hub.dyno`: unknown dyno `huge`",
+        ),
+        (
+            &[r#"surface_change=[{t_s = 1, wheels = ["XX"], surface = "snow"}]"#],
+            "parameter `surface_change[0].wheels`: `XX` is not a wheel",
+        ),
+        (
+            &["vehicle.rotational_mass=\"three_percent\""],
+            "parameter `vehicle.rotational_mass`: \"three_percent\" needs",
+        ),
+    ];
+    for (sets, expected) in cases {
+        let e = refused_set(TIP_IN, sets);
+        assert!(e.contains(expected), "{e}");
+        assert!(!e.contains("NaN"), "{e}");
+    }
+    let e = refused_set(TIP_IN, &["stand=moon"]);
+    assert!(
+        e.contains("--set stand=moon: unknown variant `moon`") && !e.contains("NaN"),
+        "{e}"
+    );
+}
+
+#[test]
+fn lines_are_found_in_the_keys_own_section() {
+    // `name` in [vehicle]: its own line, not the top-level `name` on line 4.
+    let (e, text) = refused_file("vehicle-name.toml", |t| {
+        t.replace("[vehicle]\n", "[vehicle]\nname = \"car\"\n")
+    });
+    let line = line_of(&text, "name = \"car\"", 0);
+    assert!(line > 4);
+    assert!(
+        e.contains(&format!(
+            "vehicle-name.toml:{line}: `vehicle.name`: unknown field `name`"
+        )),
+        "{e}"
+    );
+    // `idle_rpm` in [powertrain.clutch]: that line, not the engine's idle_rpm.
+    let (e, text) = refused_file("clutch-idle.toml", |t| {
+        format!("{t}\n[powertrain.engine]\nidle_rpm = 800\n\n[powertrain.clutch]\nidle_rpm = 800\n")
+    });
+    let line = line_of(&text, "idle_rpm", 1);
+    assert!(
+        e.contains(&format!(
+            "clutch-idle.toml:{line}: `powertrain.clutch.idle_rpm`: unknown field `idle_rpm`"
+        )),
+        "{e}"
+    );
+    // A value out of range in a section: the key's line in that section, with its unit.
+    let (e, text) = refused_file("engine-idle.toml", |t| {
+        format!(
+            "{t}\n[powertrain.clutch]\nmax_torque_nm = 400\n\n[powertrain.engine]\nidle_rpm = 5\n"
+        )
+    });
+    let line = line_of(&text, "idle_rpm", 0);
+    assert!(e.contains(&format!("engine-idle.toml:{line}: parameter `powertrain.engine.idle_rpm` = 5: must lie in [100, 3000] rpm")), "{e}");
+    // The second [[timeline]] entry's throttle, at its line.
+    let (e, text) = refused_file("throttle.toml", |t| {
+        t.replace("throttle = 0.5 ", "throttle = 1.5 ")
+    });
+    let line = line_of(&text, "throttle = 1.5", 0);
+    assert!(
+        e.contains(&format!(
+            "throttle.toml:{line}: parameter `timeline[1].throttle` = 1.5: must lie in [0, 1]"
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_error_caused_by_a_set_names_the_set_not_the_default_file() {
+    // The built-in default: `--set`, not "built-in default:11".
+    let out = tmp("default-set");
+    let e = bad_input(&[
+        "run",
+        "--set",
+        "vehicle.test_mass_kg=-5",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(e.starts_with("error: --set vehicle.test_mass_kg=-5: parameter `vehicle.test_mass_kg` = -5: must lie in [50, 100000] kg"), "{e}");
+    assert!(!e.contains("built-in default"), "{e}");
+    // An unknown key given by --set.
+    let e = bad_input(&[
+        "run",
+        "--set",
+        "vehicle.wheelbase=2",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(
+        e.starts_with("error: --set vehicle.wheelbase=2: unknown field `wheelbase`"),
+        "{e}"
+    );
+}
