@@ -326,10 +326,18 @@ impl ScenarioParams {
     }
 
     /// Checks the prescribed gears of a cycle (its `gear` column) against the powertrain:
-    /// a gear it does not have is refused, naming the first time it is asked for.
-    pub fn check_cycle_gears(&self, cycle: &crate::cycle::DriveCycle) -> Result<()> {
+    /// a gear the gearbox does not have is refused, naming the first time it is asked for. The
+    /// electric drive's single reduction has no gears to choose: there the column is ignored
+    /// (the robot holds its one gear), and the returned warning says so.
+    pub fn check_cycle_gears(&self, cycle: &crate::cycle::DriveCycle) -> Result<Option<String>> {
         if !cycle.has_gears() {
-            return Ok(());
+            return Ok(None);
+        }
+        if self.powertrain.kind == crate::powertrain::PowertrainKind::Electric {
+            return Ok(Some(format!(
+                "the gear column of cycle `{}` is ignored: the electric drive has a single reduction",
+                self.cycle
+            )));
         }
         let gears = self.gears();
         for (t_s, _) in cycle.samples() {
@@ -338,17 +346,13 @@ impl ScenarioParams {
                 return Err(Error::InvalidSetting {
                     field: "cycle".into(),
                     reason: format!(
-                        "`{}` prescribes gear {g} at t = {t_s} s, but the {} has {gears} gear{} (the gear column must lie in [0, {gears}])",
+                        "`{}` prescribes gear {g} at t = {t_s} s, but the gearbox has {gears} gear{} (the gear column must lie in [0, {gears}])",
                         self.cycle,
-                        match self.powertrain.kind {
-                            crate::powertrain::PowertrainKind::Combustion => "gearbox",
-                            crate::powertrain::PowertrainKind::Electric => "electric drive",
-                        },
                         if gears == 1 { "" } else { "s" }
                     ),
                 });
             }
         }
-        Ok(())
+        Ok(None)
     }
 }

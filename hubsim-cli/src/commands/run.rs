@@ -202,8 +202,12 @@ pub fn setup(
         _ => p.cycle.clone(),
     };
     let cycle = super::cycle::load_cycle(&cycle_arg)?;
-    p.check_cycle_gears(&cycle)
-        .map_err(|e| locate(e, scenario, path))?;
+    if let Some(w) = p
+        .check_cycle_gears(&cycle)
+        .map_err(|e| locate(e, scenario, path))?
+    {
+        eprintln!("warning: {}: {w}", scenario.source);
+    }
     let lib = SurfaceLibrary::builtin();
     let surfaces = p
         .surface
@@ -249,6 +253,11 @@ pub fn setup(
         headwind_mps: p.headwind_kmh / 3.6,
         ..RunSettings::default()
     };
+    let end_s = match &timeline {
+        Some((_, duration_s)) => *duration_s,
+        None => cycle.start_s() + cycle.duration_s(),
+    };
+    warn_events_after_the_end(scenario, end_s);
     Ok(Setup {
         stand,
         vehicle: road,
@@ -261,6 +270,37 @@ pub fn setup(
         initial_speed_mps: p.initial_speed_kmh / 3.6,
         load_offsets: p.load_offset.clone(),
     })
+}
+
+/// Warns about scenario events timed after the run's end (`end_s`): a `[[timeline]]`,
+/// `[[surface_change]]` or `[[load_offset]]` entry that never takes effect.
+fn warn_events_after_the_end(scenario: &LoadedScenario, end_s: f64) {
+    let p = &scenario.params;
+    let timed = p
+        .timeline
+        .iter()
+        .enumerate()
+        .map(|(i, e)| (format!("timeline[{i}]"), Some(e.t_s)))
+        .chain(
+            p.surface_change
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (format!("surface_change[{i}]"), c.t_s)),
+        )
+        .chain(
+            p.load_offset
+                .iter()
+                .enumerate()
+                .map(|(i, o)| (format!("load_offset[{i}]"), Some(o.t_s))),
+        );
+    for (name, t_s) in timed {
+        if let Some(t) = t_s.filter(|&t| t > end_s) {
+            eprintln!(
+                "warning: {}: {name} at t_s = {t} s is after the run's end ({end_s} s): it never takes effect",
+                scenario.source
+            );
+        }
+    }
 }
 
 /// Writes the time series: the columns of the signal table's time-series section

@@ -354,3 +354,53 @@ fn an_error_caused_by_a_set_names_the_set_not_the_default_file() {
         "{e}"
     );
 }
+
+/// Runs `hubsim run` with `sets`, expecting success; returns stderr.
+fn runs_with(scenario: &str, sets: &[&str]) -> String {
+    let out = tmp("validation-ok");
+    let mut args = vec!["run", scenario, "--out", out.to_str().expect("utf8")];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = hubsim(&args);
+    let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{args:?}: {stderr}");
+    stderr
+}
+
+#[test]
+fn an_electric_drive_ignores_a_cycles_gear_column_with_a_warning() {
+    // The single reduction has no gear to choose: the clamp to its one gear is right, and said.
+    let csv = tmp("gear9-ev.csv");
+    std::fs::write(
+        &csv,
+        "time_s,speed_kmh,gear\n0,0,1\n1,5,1\n2,10,9\n3,10,9\n4,0,1\n",
+    )
+    .expect("csv");
+    let set = format!("cycle={}", csv.display());
+    let e = runs_with("examples/scenarios/wltc-road-electric.toml", &[&set]);
+    let warnings: Vec<&str> = e.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{e}");
+    assert!(
+        warnings[0].contains("gear column") && warnings[0].contains("ignored"),
+        "{e}"
+    );
+}
+
+#[test]
+fn events_after_the_runs_end_are_warned_about() {
+    // Cut to 0.5 s, the tip-in at 2 s and a surface change at 5 s never happen.
+    let e = runs_with(
+        TIP_IN,
+        &[
+            "duration_s=0.5",
+            r#"surface_change=[{t_s = 5, wheels = ["all"], surface = "snow"}]"#,
+        ],
+    );
+    assert!(e.contains("warning: examples/scenarios/tip-in-road.toml: timeline[1] at t_s = 2 s is after the run's end (0.5 s): it never takes effect"), "{e}");
+    assert!(
+        e.contains("surface_change[0] at t_s = 5 s is after the run's end"),
+        "{e}"
+    );
+    assert!(!e.contains("timeline[0]"), "{e}");
+}
