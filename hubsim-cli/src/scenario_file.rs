@@ -156,7 +156,20 @@ fn set_path(set: &str) -> &str {
 /// Where the value of `field` comes from: the `--set` that gave it, or the file's line.
 fn origin(scenario: &LoadedScenario, field: &str) -> String {
     let index = KeyLines::new(&scenario.text);
-    for c in candidates(field) {
+    let cands = candidates(field);
+    // A setting of a whole table (`vehicle.road_load`) is caused by any --set inside it.
+    if let Some(table) = cands.first() {
+        let inside = format!("{table}.");
+        if let Some(set) = scenario
+            .sets
+            .iter()
+            .rev()
+            .find(|s| set_path(s).starts_with(&inside))
+        {
+            return format!("--set {set}");
+        }
+    }
+    for c in cands {
         if let Some(set) = scenario.sets.iter().rev().find(|s| set_path(s) == c) {
             return format!("--set {set}");
         }

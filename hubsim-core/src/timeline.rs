@@ -234,7 +234,7 @@ impl LoadOffsetChange {
                     field: f,
                     value: v,
                     reason: format!(
-                        "must lie in [{}, {}] N: no larger in size than the wheel's static load, {fz:.0} N (a larger negative offset lifts the wheel off the ground)",
+                        "must lie in [{}, {}] N, the wheel's static load either way (a larger negative offset lifts the wheel off the ground)",
                         crate::error::compact((-fz).round()),
                         crate::error::compact(fz.round())
                     ),

@@ -310,7 +310,7 @@ fn every_example_scenario_validates() {
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).expect("examples") {
         let path = entry.expect("entry").path();
-        if path.extension().is_none_or(|e| e != "toml") {
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
             continue;
         }
         let text = std::fs::read_to_string(&path).expect("read");

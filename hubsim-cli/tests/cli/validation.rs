@@ -131,7 +131,7 @@ fn load_offsets_must_be_numbers_no_larger_than_the_static_wheel_load() {
         &["load_offset=[{t_s = 1, offsets_n = [0, 0, -3000, 0]}]"],
     );
     assert!(
-        e.contains("parameter `load_offset[0].offsets_n[RL]` = -3000: must lie in [-2773, 2773] N"),
+        e.contains("parameter `load_offset[0].offsets_n[RL]` = -3000: must lie in [-2773, 2773] N, the wheel's static load"),
         "{e}"
     );
     // …and so is adding more than the front wheel's own.
@@ -255,7 +255,7 @@ fn messages_about_non_numbers_never_claim_nan() {
     let cases: [(&[&str], &str); 4] = [
         (
             &["vehicle.road_load.a_n=3"],
-            "parameter `vehicle.road_load`: give all of",
+            "--set vehicle.road_load.a_n=3: parameter `vehicle.road_load`: give all of",
         ),
         (
             &["hub.dyno=\"huge\""],
