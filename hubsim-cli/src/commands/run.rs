@@ -143,6 +143,8 @@ pub fn setup(
     let p = &scenario.params;
     let stand = overrides.stand.unwrap_or(p.stand);
     let base = path.and_then(Path::parent);
+    // Every number in its range, every gear one the gearbox has, before anything is built.
+    p.validate().map_err(|e| locate(e, scenario, path))?;
     let vehicle = p.vehicle.build().map_err(|e| locate(e, scenario, path))?;
     let front = load_tire_ref(&p.tires.front, base).context("[tires] front")?;
     let rear = load_tire_ref(&p.tires.rear, base).context("[tires] rear")?;
@@ -232,6 +234,12 @@ pub fn setup(
         _ => p.cycle.clone(),
     };
     let cycle = super::cycle::load_cycle(&cycle_arg)?;
+    if let Some(w) = p
+        .check_cycle_gears(&cycle)
+        .map_err(|e| locate(e, scenario, path))?
+    {
+        eprintln!("warning: {}: {w}", scenario.source);
+    }
     let lib = SurfaceLibrary::builtin();
     let surfaces = p
         .surface
@@ -258,12 +266,6 @@ pub fn setup(
                 scenario.source
             );
         };
-        if !(duration_s > 0.0 && duration_s <= 100_000.0) {
-            bail!(
-                "{}: duration_s = {duration_s}: must lie in (0, 100000] s",
-                scenario.source
-            );
-        }
         let initial = TimelineCommand {
             throttle: 0.0,
             brake: 0.0,
@@ -283,12 +285,11 @@ pub fn setup(
         headwind_mps: p.headwind_kmh / 3.6,
         ..RunSettings::default()
     };
-    if !(-50.0..=50.0).contains(&p.grade_pct) || !(-200.0..=200.0).contains(&p.headwind_kmh) {
-        bail!(
-            "{}: grade_pct must lie in [-50, 50] % and headwind_kmh in [-200, 200] km/h",
-            scenario.source
-        );
-    }
+    let end_s = match &timeline {
+        Some((_, duration_s)) => *duration_s,
+        None => cycle.start_s() + cycle.duration_s(),
+    };
+    warn_events_after_the_end(scenario, end_s);
     Ok(Setup {
         stand,
         vehicle: road,
@@ -301,6 +302,37 @@ pub fn setup(
         initial_speed_mps: p.initial_speed_kmh / 3.6,
         load_offsets: p.load_offset.clone(),
     })
+}
+
+/// Warns about scenario events timed after the run's end (`end_s`): a `[[timeline]]`,
+/// `[[surface_change]]` or `[[load_offset]]` entry that never takes effect.
+fn warn_events_after_the_end(scenario: &LoadedScenario, end_s: f64) {
+    let p = &scenario.params;
+    let timed = p
+        .timeline
+        .iter()
+        .enumerate()
+        .map(|(i, e)| (format!("timeline[{i}]"), Some(e.t_s)))
+        .chain(
+            p.surface_change
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (format!("surface_change[{i}]"), c.t_s)),
+        )
+        .chain(
+            p.load_offset
+                .iter()
+                .enumerate()
+                .map(|(i, o)| (format!("load_offset[{i}]"), Some(o.t_s))),
+        );
+    for (name, t_s) in timed {
+        if let Some(t) = t_s.filter(|&t| t > end_s) {
+            eprintln!(
+                "warning: {}: {name} at t_s = {t} s is after the run's end ({end_s} s): it never takes effect",
+                scenario.source
+            );
+        }
+    }
 }
 
 /// One signal of the samples against time, for a plot: every sample of a short run, the

@@ -15,6 +15,7 @@ mod outputs;
 mod run;
 mod surface;
 mod tire;
+mod validation;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
