@@ -302,8 +302,8 @@ fn mutate_scenario(rng: &mut Rng, text: &str, short_cycle: &Path) -> String {
             continue;
         };
         let value = match rng.below(5) {
-            0 => toml_value(*rng.pick(NASTY_NUMBERS)),
-            1 => toml_value(*rng.pick(NASTY_VALUES)),
+            0 => toml_value(rng.pick::<&str>(NASTY_NUMBERS)),
+            1 => toml_value(rng.pick::<&str>(NASTY_VALUES)),
             2 => toml_value(&rng.number()),
             // A plausible change: the value scaled.
             _ => match table.get(&key) {
