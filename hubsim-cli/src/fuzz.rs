@@ -286,7 +286,7 @@ fn mutate_scenario(rng: &mut Rng, text: &str, short_cycle: &Path) -> String {
     let mut doc: toml::Value = toml::from_str(text).expect("example parses");
     if let Some(t) = doc.as_table_mut() {
         if t.contains_key("timeline") {
-            t.insert("duration_s".into(), toml::Value::Float(0.4));
+            t.insert("duration_s".into(), toml::Value::Float(1.5));
         } else {
             t.insert(
                 "cycle".into(),
