@@ -19,10 +19,11 @@
 
 use anyhow::{anyhow, bail, Context, Result};
 use hubsim_core::rolling_resistance::{RollingResistance, RollingResistanceParams};
+use hubsim_core::tire::check::fmt_value;
 use hubsim_core::tire::tir::TirFile;
 use hubsim_core::tire::{
-    BurckhardtParams, LinearParams, MagicParams, MfTire, MfVariant, Pacejka89Params, StandParams,
-    TableTire, Tire,
+    check_forces, BurckhardtParams, LinearParams, MagicParams, MfTire, MfVariant, Pacejka89Params,
+    StandParams, TableTire, Tire,
 };
 use serde::de::DeserializeOwned;
 use serde::Deserialize;
@@ -39,9 +40,39 @@ pub struct LoadedTire {
 }
 
 /// Reads a text file; invalid UTF-8 is replaced (the parsers then reject what is not text).
+///
+/// A directory or a device is refused by name (`/tmp` is a directory, `/dev/null` is not a
+/// regular file), not read as an empty file; a pipe (`<(…)`) is read.
 pub fn read_text(path: &Path) -> Result<String> {
+    if let Some(kind) = not_a_file(path) {
+        bail!("cannot read {}: {kind}", path.display());
+    }
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// What `path` is if it exists and is neither a regular file nor a pipe: `"it is a
+/// directory, not a file"` or `"not a regular file (a device or socket)"`.
+fn not_a_file(path: &Path) -> Option<&'static str> {
+    let meta = std::fs::metadata(path).ok()?;
+    if meta.is_dir() {
+        return Some("it is a directory, not a file");
+    }
+    if meta.is_file() || is_fifo(&meta) {
+        return None;
+    }
+    Some("not a regular file (a device or socket)")
+}
+
+#[cfg(unix)]
+fn is_fifo(meta: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    meta.file_type().is_fifo()
+}
+
+#[cfg(not(unix))]
+fn is_fifo(_meta: &std::fs::Metadata) -> bool {
+    false
 }
 
 /// The example tires built into the binary, by name (`examples/tires/NAME.toml`), so that the
@@ -79,7 +110,8 @@ pub fn load_tire_ref(reference: &str, base_dir: Option<&Path>) -> Result<LoadedT
         Some(dir) => dir.join(reference),
         None => PathBuf::from(reference),
     };
-    if path.is_file() {
+    if path.exists() {
+        // A file, or something that is not one: load_tire says which.
         return load_tire(&path);
     }
     match BUNDLED_TIRES.iter().find(|(n, _)| *n == reference) {
@@ -148,14 +180,44 @@ fn params<T: DeserializeOwned>(table: toml::Table, text: &str, file: &str) -> Re
 }
 
 /// Adds the file and the key's line to a core parameter error.
+/// The value is written as [`fmt_value`] does (`1e308`, not 309 digits).
 fn locate(err: hubsim_core::Error, text: &str, file: &str) -> anyhow::Error {
-    if let hubsim_core::Error::InvalidParameter { field, .. } = &err {
+    if let hubsim_core::Error::InvalidParameter {
+        field,
+        value,
+        reason,
+    } = &err
+    {
         let key = field.rsplit('.').next().unwrap_or(field);
-        if let Some(line) = line_of_key(text, key) {
-            return anyhow!("{file}:{line}: {err}");
-        }
+        let value = if value.is_nan() {
+            String::new()
+        } else {
+            format!(" = {}", fmt_value(*value))
+        };
+        let msg = format!("parameter `{field}`{value}: {reason}");
+        return match line_of_key(text, key) {
+            Some(line) => anyhow!("{file}:{line}: {msg}"),
+            None => anyhow!("{file}: {msg}"),
+        };
     }
     anyhow!("{file}: {err}")
+}
+
+/// Refuses a tire whose force is not finite or absurd somewhere on the grid of
+/// [`check_forces`], naming the file and the first point (the `.tir` files are checked as
+/// they are built).
+fn check_tire_forces(tire: &Tire, file: &str) -> Result<()> {
+    // The models of a TOML file have no nominal load: a passenger car's wheel load.
+    const FZ_NOMINAL_N: f64 = 4000.0;
+    if matches!(tire, Tire::Mf(_)) {
+        return Ok(());
+    }
+    check_forces(tire, FZ_NOMINAL_N).map_err(|fault| {
+        anyhow!(
+            "{file}: {fault}: the coefficients of this `{}` tire do not make a tire",
+            tire.model_name()
+        )
+    })
 }
 
 fn load_toml_tire(text: &str, path: &Path) -> Result<LoadedTire> {
@@ -218,6 +280,7 @@ fn load_toml_tire(text: &str, path: &Path) -> Result<LoadedTire> {
             line_of_key(text, "model").unwrap_or(1)
         ),
     };
+    check_tire_forces(&tire, &file)?;
     // An MF tire's rolling resistance is its file's QSY coefficients unless the TOML file
     // gives another.
     let qsy = match &tire {

@@ -2,7 +2,8 @@
 
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
-use hubsim_core::tire::{Clamped, InputLimits, LongitudinalTire, Tire, TireInput};
+use hubsim_core::tire::check::{fmt_sig, fmt_value as v};
+use hubsim_core::tire::{Clamped, InputLimits, LongitudinalTire, Tire, TireInput, FZ_LIMIT_N};
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -29,7 +30,7 @@ pub struct SurfaceChoice {
     #[arg(long, value_name = "NAME")]
     surface: Option<String>,
     /// Surface friction scale μ_n given directly, instead of --surface.
-    #[arg(long, value_name = "M", value_parser = non_negative_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", value_parser = non_negative_f64, allow_hyphen_values = true)]
     mu: Option<f64>,
     /// TOML file with user-defined surfaces ([[surface]] entries with name, mu_n).
     #[arg(long, value_name = "FILE")]
@@ -47,13 +48,13 @@ impl SurfaceChoice {
 #[derive(Args)]
 pub struct ExtraInputs {
     /// Slip angle α [rad] (combined slip; MF tires with RBX coefficients).
-    #[arg(long, value_name = "A", value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "A", value_parser = finite_f64, allow_hyphen_values = true)]
     alpha: Option<f64>,
     /// Camber angle γ [rad] (MF tires).
-    #[arg(long, value_name = "G", value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "G", value_parser = finite_f64, allow_hyphen_values = true)]
     camber: Option<f64>,
     /// Inflation pressure [Pa] (MF 6.1/6.2 tires); default the file's INFLPRES.
-    #[arg(long, value_name = "PA", value_parser = non_negative_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "PA", value_parser = non_negative_f64, allow_hyphen_values = true)]
     pressure: Option<f64>,
 }
 
@@ -93,10 +94,10 @@ pub struct EvalArgs {
     /// A .tir property file or a TOML tire file (see docs/tire-files.md).
     tire: PathBuf,
     /// Normal load Fz [N].
-    #[arg(long, value_name = "N", value_parser = non_negative_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", value_parser = non_negative_f64, allow_hyphen_values = true)]
     fz: f64,
     /// Longitudinal slip κ [-] (ISO: positive in traction); repeat or separate by commas.
-    #[arg(long, value_name = "K", required = true, value_delimiter = ',', value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "K", required = true, value_delimiter = ',', value_parser = finite_f64, allow_hyphen_values = true)]
     slip: Vec<f64>,
     #[command(flatten)]
     extra: ExtraInputs,
@@ -113,7 +114,7 @@ pub struct InfoArgs {
     /// A .tir property file or a TOML tire file.
     tire: PathBuf,
     /// Normal load Fz [N].
-    #[arg(long, value_name = "N", value_parser = non_negative_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", value_parser = non_negative_f64, allow_hyphen_values = true)]
     fz: f64,
     #[command(flatten)]
     extra: ExtraInputs,
@@ -130,16 +131,16 @@ pub struct CurveArgs {
     /// A .tir property file or a TOML tire file.
     tire: PathBuf,
     /// Normal loads Fz [N], separated by commas: one curve each.
-    #[arg(long, value_name = "N[,N…]", required = true, value_delimiter = ',', value_parser = non_negative_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "N[,N…]", required = true, value_delimiter = ',', value_parser = non_negative_f64, allow_hyphen_values = true)]
     fz: Vec<f64>,
     /// Output file: .svg (plot) or .csv (columns fz_n,slip,fx_n).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
     /// Smallest slip plotted [-] (default −0.5, or the tire's lower bound).
-    #[arg(long, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_parser = finite_f64, allow_hyphen_values = true)]
     slip_min: Option<f64>,
     /// Largest slip plotted [-] (default 0.5, or the tire's upper bound).
-    #[arg(long, value_parser = finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_parser = finite_f64, allow_hyphen_values = true)]
     slip_max: Option<f64>,
     /// Points per curve.
     #[arg(long, default_value_t = 401, value_parser = clap::value_parser!(u32).range(2..=100_000))]
@@ -162,6 +163,30 @@ pub fn run(cmd: TireCommand) -> Result<()> {
     }
 }
 
+/// What is done with a load above the tire's maximum (tire module docs): below
+/// [`FZ_LIMIT_N`] the force at the maximum scaled by load; above it, the load is capped.
+fn load_warning(limits: &InputLimits, fz_n: f64) -> String {
+    let max = v(limits.fz_max_n);
+    let limit = v(FZ_LIMIT_N);
+    if fz_n <= FZ_LIMIT_N {
+        format!(
+            "fz {} N is above the tire's maximum {max} N: force extrapolated in proportion to load from {max} N",
+            v(fz_n)
+        )
+    } else if limits.fz_max_n < FZ_LIMIT_N {
+        format!(
+            "fz {} N is above the largest load evaluated, {limit} N: evaluated at {limit} N (the force at the tire's maximum {max} N scaled by {})",
+            v(fz_n),
+            fmt_sig(FZ_LIMIT_N / limits.fz_max_n)
+        )
+    } else {
+        format!(
+            "fz {} N is above the largest load evaluated, {limit} N: evaluated at {limit} N",
+            v(fz_n)
+        )
+    }
+}
+
 /// Names of the clamped inputs, and a warning line for each on stderr.
 fn report_clamped(limits: &InputLimits, input: &TireInput) -> Vec<&'static str> {
     let c: Clamped = limits.check(input);
@@ -169,44 +194,47 @@ fn report_clamped(limits: &InputLimits, input: &TireInput) -> Vec<&'static str> 
     if c.slip {
         eprintln!(
             "warning: slip {} is outside the tire's valid range [{}, {}]: evaluated at the bound",
-            input.slip, limits.slip_min, limits.slip_max
+            v(input.slip),
+            v(limits.slip_min),
+            v(limits.slip_max)
         );
         names.push("slip");
     }
     if c.fz {
-        eprintln!(
-            "warning: fz {} N is above the tire's maximum {} N: force extrapolated in proportion to load",
-            input.fz_n, limits.fz_max_n
-        );
+        eprintln!("warning: {}", load_warning(limits, input.fz_n));
         names.push("fz");
     }
     if c.alpha {
         eprintln!(
             "warning: slip angle {} rad outside [{}, {}]: clamped",
-            input.alpha_rad, limits.alpha_rad.0, limits.alpha_rad.1
+            v(input.alpha_rad),
+            v(limits.alpha_rad.0),
+            v(limits.alpha_rad.1)
         );
         names.push("alpha");
     }
     if c.camber {
         eprintln!(
             "warning: camber {} rad outside [{}, {}]: clamped",
-            input.camber_rad, limits.camber_rad.0, limits.camber_rad.1
+            v(input.camber_rad),
+            v(limits.camber_rad.0),
+            v(limits.camber_rad.1)
         );
         names.push("camber");
     }
     if c.pressure {
         eprintln!(
             "warning: pressure {} Pa outside [{}, {}]: clamped",
-            input.pressure_pa.unwrap_or(0.0),
-            limits.pressure_pa.0,
-            limits.pressure_pa.1
+            v(input.pressure_pa.unwrap_or(0.0)),
+            v(limits.pressure_pa.0),
+            v(limits.pressure_pa.1)
         );
         names.push("pressure");
     }
     if c.mu {
         eprintln!(
             "warning: friction scale {} above {}: clamped",
-            input.mu_scale,
+            v(input.mu_scale),
             hubsim_core::tire::MU_SCALE_MAX
         );
         names.push("mu");

@@ -10,7 +10,7 @@ use super::kernels;
 use super::model::KernelModel;
 use super::model::{clamp, fz_of, mu_of, InputLimits, LongitudinalTire, TireInput, MU_SCALE_MIN};
 use super::shape::{magic_formula, magic_formula_slope};
-use crate::error::{check_finite, check_range, Error, Result};
+use crate::error::{check_range, Error, Result};
 
 /// The four standard coefficient sets of D8.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -113,7 +113,9 @@ impl MagicParams {
         check_range("D", d, 0.001, 5.0)?;
         check_range("E", e, -100.0, 1.0)?;
         check_range("Sh", self.sh, -0.5, 0.5)?;
-        check_finite("Sv", self.sv)?;
+        // The vertical shift is a small offset of the curve (published fits: |Sv| < 0.05); one
+        // of half the load or more is not a tire (and 1e308·Fz overflows).
+        check_range("Sv", self.sv, -0.5, 0.5)?;
         Ok(MagicTire {
             b,
             c,

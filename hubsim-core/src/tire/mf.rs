@@ -32,17 +32,27 @@
 //! Valid ranges from the file clamp the inputs: κ to `[KPUMIN, KPUMAX]`, α to
 //! `[ALPMIN, ALPMAX]`, γ to `[CAMMIN, CAMMAX]`, pressure to `[PRESMIN, PRESMAX]`; above `FZMAX`
 //! the force grows in proportion to load. Missing range keys default to κ ±1.5, α ±π/2,
-//! γ ±π/2, `FZMAX = 3·FNOMIN`, pressure unlimited.
+//! γ ±π/2, `FZMAX = 3·FNOMIN`, `PRESMIN = 0`, `PRESMAX = 10·NOMPRES`.
+//!
+//! ## What a file must be
+//! The `[UNITS]` must be SI ([`TirFile::check_si_units`]: hubsim does not convert); the key
+//! parameters must lie in physical ranges (`FNOMIN` 100 N to 1e6 N, `UNLOADED_RADIUS` 0.05 m
+//! to 3 m, `PDX1` and `PDX1·LMUX` in (0, 3], `PKX1` and `PKX1·LKX` in (0, 1000], the input
+//! ranges containing 0, …: docs/tire-files.md lists them all); and the built tire must give
+//! finite, sane forces on the grid of [`super::check`]. Anything else is one
+//! [`Error::Tir`] naming the file, the line, the section and key, the value and the range.
 
+use super::check::{check_forces, fmt_sig, fmt_value, FX_PER_FZ_MAX};
 use super::kernels;
 use super::model::KernelModel;
+use super::model::FZ_LIMIT_N;
 use super::model::{
     clamp, fz_of, mu_of, with_load_cap, Capabilities, InputLimits, LongitudinalTire, TireInput,
     MU_SCALE_MIN,
 };
 use super::shape::{magic_formula, magic_formula_slope};
 use super::tir::TirFile;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::rolling_resistance::QsyParams;
 
 /// Which Magic Formula version the file is.
@@ -120,6 +130,14 @@ impl MfVariant {
 /// εx of 4.E16, keeping `Bx` finite at zero load \[N\].
 const EPS_X: f64 = 1e-6;
 
+/// `PRESMAX` of a file that gives none, as a multiple of `NOMPRES`: the pressure terms are
+/// quadratic in the pressure, so an unlimited pressure would overflow them.
+const PRESMAX_PER_NOMPRES: f64 = 10.0;
+
+/// The largest magnitude of a slip-angle or camber bound \[rad\]: π/2 as files write it,
+/// rounded up (`1.5708`), with room for one more digit.
+const ANGLE_RANGE_MAX_RAD: f64 = 1.571;
+
 /// Aμ of 4.E8 as the book suggests (its p. 179); TNO MF-Tyre and MFeval use 1.
 const A_MU_BOOK: f64 = 10.0;
 
@@ -136,11 +154,15 @@ pub struct MfTire {
     lfzo: f64,
     lcx: f64,
     lmux: f64,
+    lkx: f64,
     lgax: f64,
     lxal: f64,
     // Pure slip (4.E9–4.E18).
     pcx1: f64,
     pdx1: f64,
+    pkx1: f64,
+    phx1: f64,
+    pvx1: f64,
     pdx3: f64,
     pkx3: f64,
     ppx1: f64,
@@ -212,6 +234,34 @@ struct Folded {
     pressure: PressureFactors,
 }
 
+/// One range that [`MfTire::validate`] checks: the key, its value, whether it is inside, and
+/// what the range is.
+struct Bound {
+    section: &'static str,
+    key: &'static str,
+    value: f64,
+    ok: bool,
+    reason: String,
+}
+
+impl Bound {
+    fn new(
+        section: &'static str,
+        key: &'static str,
+        value: f64,
+        ok: bool,
+        reason: String,
+    ) -> Bound {
+        Bound {
+            section,
+            key,
+            value,
+            ok,
+            reason,
+        }
+    }
+}
+
 /// The inflation-pressure factors at one pressure (MF 6.x; both 1 for MF 5.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct PressureFactors {
@@ -255,6 +305,7 @@ impl MfTire {
     /// # Ok::<(), hubsim_core::Error>(())
     /// ```
     pub fn from_tir(tir: &TirFile) -> Result<MfTire> {
+        tir.check_si_units()?;
         let version = detect_version(tir)?;
         let six = version.has_pressure();
         let mut reader = Reader {
@@ -280,6 +331,7 @@ impl MfTire {
         let mut tire = MfTire::assemble(version, &keys, reader.defaulted);
         tire.validate(tir)?;
         tire.folded.pressure = tire.pressure_factors(None);
+        tire.check_forces(tir)?;
         Ok(tire)
     }
 
@@ -306,10 +358,14 @@ impl MfTire {
             lfzo: scaling.lfzo,
             lcx: scaling.lcx,
             lmux: scaling.lmux,
+            lkx: scaling.lkx,
             lgax: scaling.lgax,
             lxal: scaling.lxal,
             pcx1: pure.pcx1,
             pdx1: pure.pdx1,
+            pkx1: pure.pkx1,
+            phx1: pure.phx1,
+            pvx1: pure.pvx1,
             pdx3: pure.pdx3,
             pkx3: pure.pkx3,
             ppx1: pure.ppx[0],
@@ -348,66 +404,199 @@ impl MfTire {
         }
     }
 
-    /// Checks the values that would make the formulas meaningless.
+    /// Checks the values that would make the formulas meaningless or the tire absurd: each
+    /// key of [`MfTire::bounds`] in its range (docs/tire-files.md), in that order, so that the
+    /// first problem named is always the same one.
     fn validate(&self, tir: &TirFile) -> Result<()> {
-        let checks: [(&str, &str, f64, bool, &str); 7] = [
-            (
-                "VERTICAL",
-                "FNOMIN",
-                self.fnomin_n,
-                self.fnomin_n > 0.0,
-                "must be > 0",
+        for b in self.bounds() {
+            if !b.ok {
+                let line = tir
+                    .entry(b.section, b.key)
+                    .map_or(tir.section(b.section).map_or(1, |s| s.line), |e| e.line);
+                let given = if tir.entry(b.section, b.key).is_some() {
+                    ""
+                } else {
+                    " (not in the file: its default)"
+                };
+                return Err(tir.error(
+                    line,
+                    b.section,
+                    b.key,
+                    format!("{}{given}: {}", fmt_value(b.value), b.reason),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The ranges [`MfTire::validate`] checks, in the order it checks them.
+    fn bounds(&self) -> Vec<Bound> {
+        let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
+        let fz0_n = self.fnomin_n * self.lfzo;
+        let mut b = vec![
+            Bound::new("VERTICAL", "FNOMIN", self.fnomin_n, within(self.fnomin_n, 100.0, 1e6),
+                "the nominal load must lie in [100, 1e6] N (a moped's tire carries about 1 kN, a mining truck's 500 kN)".into()),
+            Bound::new("DIMENSION", "UNLOADED_RADIUS", self.unloaded_radius_m, within(self.unloaded_radius_m, 0.05, 3.0),
+                "must lie in [0.05, 3] m".into()),
+            Bound::new(LONGITUDINAL, "PCX1", self.pcx1, self.pcx1 * self.lcx > 0.0 && self.pcx1 * self.lcx <= 10.0,
+                "the shape factor Cx = PCX1·LCX must be in (0, 10] (published tires: 1.2 to 2)".into()),
+            Bound::new(LONGITUDINAL, "PDX1", self.pdx1, self.pdx1 > 0.0 && self.pdx1 <= FX_PER_FZ_MAX,
+                format!("the friction coefficient μx at the nominal load must lie in (0, {FX_PER_FZ_MAX}] (published tires: 0.8 to 1.8)")),
+            Bound::new(LONGITUDINAL, "PKX1", self.pkx1, self.pkx1 > 0.0 && self.pkx1 <= 1000.0,
+                "the slip stiffness Kx/Fz at the nominal load must lie in (0, 1000] (published tires: 10 to 80); a negative one reverses the force (traction that brakes)".into()),
+            Bound::new(LONGITUDINAL, "PVX1", self.pvx1, within(self.pvx1, -1.0, 1.0),
+                "the vertical shift SVx/Fz at the nominal load must lie in [-1, 1] (published tires: |PVX1| < 0.1)".into()),
+            Bound::new(LONGITUDINAL, "PHX1", self.phx1, within(self.phx1, -1.0, 1.0),
+                "the horizontal shift SHx at the nominal load must lie in [-1, 1] (published tires: |PHX1| < 0.01)".into()),
+            Bound::new(SCALING, "LFZO", self.lfzo, self.lfzo > 0.0 && within(fz0_n, 100.0, 1e6),
+                format!("the scaled nominal load FNOMIN·LFZO = {} N must lie in [100, 1e6] N", fmt_sig(fz0_n))),
+            Bound::new(SCALING, "LCX", self.lcx, self.lcx > 0.0, "a scale factor must be > 0".into()),
+            Bound::new(SCALING, "LMUX", self.lmux, self.lmux > 0.0 && self.pdx1 * self.lmux <= FX_PER_FZ_MAX,
+                format!("must be > 0 (a negative one reverses the force) and the scaled friction coefficient PDX1·LMUX = {} at most {FX_PER_FZ_MAX}", fmt_sig(self.pdx1 * self.lmux))),
+            Bound::new(SCALING, "LKX", self.lkx, self.lkx > 0.0 && self.pkx1 * self.lkx <= 1000.0,
+                format!("must be > 0 (a negative one reverses the force: traction that brakes) and the scaled slip stiffness PKX1·LKX = {} at most 1000", fmt_sig(self.pkx1 * self.lkx))),
+        ];
+        b.extend(self.range_bounds());
+        b.extend(self.operating_bounds());
+        b
+    }
+
+    /// The ranges of the inputs: each must contain 0 (κ, α, γ) and lie within physical bounds.
+    fn range_bounds(&self) -> Vec<Bound> {
+        let half_pi = ANGLE_RANGE_MAX_RAD;
+        let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
+        let angle = |section: &'static str, key: &'static str, v: f64, lo: f64, hi: f64| {
+            Bound::new(
+                section,
+                key,
+                v,
+                within(v, lo, hi),
+                format!(
+                    "must lie in [{}, {}] rad (the range must contain 0 and lie within ±π/2, written 1.5708)",
+                    fmt_value(lo),
+                    fmt_value(hi)
+                ),
+            )
+        };
+        vec![
+            Bound::new(
+                "LONG_SLIP_RANGE",
+                "KPUMIN",
+                self.kpumin,
+                within(self.kpumin, -10.0, 0.0),
+                "must lie in [-10, 0] (the valid slip range must contain κ = 0)".into(),
             ),
-            (
-                "DIMENSION",
-                "UNLOADED_RADIUS",
-                self.unloaded_radius_m,
-                self.unloaded_radius_m > 0.0,
-                "must be > 0",
-            ),
-            (SCALING, "LFZO", self.lfzo, self.lfzo > 0.0, "must be > 0"),
-            (
-                LONGITUDINAL,
-                "PCX1",
-                self.pcx1,
-                self.pcx1 * self.lcx > 0.0 && self.pcx1 * self.lcx <= 10.0,
-                "the shape factor Cx = PCX1·LCX must be in (0, 10] (published tires: 1.2 to 2)",
-            ),
-            (
-                LONGITUDINAL,
-                "PDX1",
-                self.pdx1,
-                self.pdx1 > 0.0,
-                "the friction coefficient must be > 0",
-            ),
-            (
+            Bound::new(
                 "LONG_SLIP_RANGE",
                 "KPUMAX",
                 self.kpumax,
-                self.kpumax >= self.kpumin,
-                "must not be below KPUMIN",
+                within(self.kpumax, 0.0, 10.0),
+                "must lie in [0, 10] (the valid slip range must contain κ = 0)".into(),
             ),
-            (
+            angle("SLIP_ANGLE_RANGE", "ALPMIN", self.alpmin, -half_pi, 0.0),
+            angle("SLIP_ANGLE_RANGE", "ALPMAX", self.alpmax, 0.0, half_pi),
+            angle(
+                "INCLINATION_ANGLE_RANGE",
+                "CAMMIN",
+                self.cammin,
+                -half_pi,
+                0.0,
+            ),
+            angle(
+                "INCLINATION_ANGLE_RANGE",
+                "CAMMAX",
+                self.cammax,
+                0.0,
+                half_pi,
+            ),
+            Bound::new(
                 "VERTICAL_FORCE_RANGE",
                 "FZMAX",
                 self.fzmax_n,
-                self.fzmax_n > 0.0,
-                "must be > 0",
+                within(self.fzmax_n, 100.0, FZ_LIMIT_N),
+                format!(
+                    "the largest load evaluated as it stands must lie in [100, {}] N",
+                    fmt_value(FZ_LIMIT_N)
+                ),
             ),
-        ];
-        for (section, key, value, ok, reason) in checks {
-            if !ok {
-                let line = tir.entry(section, key).map_or(1, |e| e.line);
-                return Err(tir.error(line, section, key, format!("{value}: {reason}")));
+        ]
+    }
+
+    /// Pressures (MF 6.x) and the speeds of `[MODEL]`.
+    fn operating_bounds(&self) -> Vec<Bound> {
+        let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
+        let mut b = Vec::new();
+        if self.version.has_pressure() {
+            let oc = "OPERATING_CONDITIONS";
+            let ipr = "INFLATION_PRESSURE_RANGE";
+            b.extend([
+                Bound::new(
+                    oc,
+                    "NOMPRES",
+                    self.nompres_pa,
+                    within(self.nompres_pa, 1e4, 1e7),
+                    "the nominal inflation pressure must lie in [10000, 1e7] Pa (0.1 to 100 bar)"
+                        .into(),
+                ),
+                Bound::new(
+                    oc,
+                    "INFLPRES",
+                    self.inflpres_pa,
+                    within(self.inflpres_pa, 1e4, 1e7),
+                    "the inflation pressure must lie in [10000, 1e7] Pa (0.1 to 100 bar)".into(),
+                ),
+                Bound::new(
+                    ipr,
+                    "PRESMIN",
+                    self.presmin_pa,
+                    within(self.presmin_pa, 0.0, 1e8),
+                    "must lie in [0, 1e8] Pa".into(),
+                ),
+                Bound::new(
+                    ipr,
+                    "PRESMAX",
+                    self.presmax_pa,
+                    within(self.presmax_pa, self.presmin_pa, 1e8),
+                    format!(
+                        "must lie in [PRESMIN = {}, 1e8] Pa",
+                        fmt_value(self.presmin_pa)
+                    ),
+                ),
+            ]);
+        }
+        b.extend([
+            Bound::new(
+                "MODEL",
+                "LONGVL",
+                self.longvl_mps,
+                within(self.longvl_mps, 0.1, 300.0),
+                "the reference speed must lie in [0.1, 300] m/s".into(),
+            ),
+            Bound::new(
+                "MODEL",
+                "VXLOW",
+                self.vxlow_mps,
+                within(self.vxlow_mps, 0.0, 100.0),
+                "must lie in [0, 100] m/s".into(),
+            ),
+        ]);
+        b
+    }
+
+    /// Evaluates the built tire on the grid of [`super::check`] and refuses the file at the
+    /// first point where the force is not finite, too large or opposes the slip.
+    fn check_forces(&self, tir: &TirFile) -> Result<()> {
+        check_forces(self, self.fnomin_n).map_err(|fault| {
+            let line = tir.section(LONGITUDINAL).map_or(1, |s| s.line);
+            Error::Tir {
+                file: tir.file().to_string(),
+                line,
+                location: format!("[{LONGITUDINAL}]"),
+                reason: format!(
+                    "{fault}: the coefficients of this section and of [{SCALING}] do not make a tire"
+                ),
             }
-        }
-        if self.version.has_pressure() && self.nompres_pa <= 0.0 {
-            let line = tir
-                .entry("OPERATING_CONDITIONS", "NOMPRES")
-                .map_or(1, |e| e.line);
-            return Err(tir.error(line, "OPERATING_CONDITIONS", "NOMPRES", "must be > 0"));
-        }
-        Ok(())
+        })
     }
 
     /// The same tire with the conventions of `variant` (module docs); [`MfTire::from_tir`]
@@ -949,7 +1138,7 @@ struct PressureKeys {
 
 impl PressureKeys {
     /// `NOMPRES` (required for MF 6.x), `INFLPRES` (`NOMPRES` if absent), `PRESMIN` (0) and
-    /// `PRESMAX` (unlimited).
+    /// `PRESMAX` (10·`NOMPRES`; unlimited for MF 5.2, which has no pressure terms).
     fn read(reader: &mut Reader, six: bool) -> Result<PressureKeys> {
         let (nompres_pa, inflpres_pa) = if six {
             let nom = reader.required("OPERATING_CONDITIONS", "NOMPRES")?;
@@ -966,7 +1155,7 @@ impl PressureKeys {
             six,
             "INFLATION_PRESSURE_RANGE",
             "PRESMAX",
-            f64::INFINITY,
+            PRESMAX_PER_NOMPRES * nompres_pa,
             f64::INFINITY,
         )?;
         Ok(PressureKeys {

@@ -32,9 +32,15 @@
 //! Each model has a documented valid range ([`InputLimits`]): slip beyond it is clamped to the
 //! bound; loads above the model's maximum are extrapolated in proportion to load from the
 //! maximum; `Fz ≤ 0` (a lifted wheel) gives `Fx = 0`. [`InputLimits::check`] tells a caller which
-//! inputs were clamped, so that nothing is clamped without a trace.
+//! inputs were clamped, so that nothing is clamped without a trace. Loads above
+//! [`FZ_LIMIT_N`] are evaluated at [`FZ_LIMIT_N`] (the force is capped there).
+//!
+//! ## Files that cannot lie
+//! A tire built from a file is evaluated once on a grid of its inputs ([`check_forces`]); a
+//! file whose tire gives a non-finite or absurd force anywhere on it is refused.
 
 mod burckhardt;
+pub mod check;
 mod kernels;
 mod linear;
 mod magic;
@@ -48,6 +54,7 @@ mod table;
 pub mod tir;
 
 pub use burckhardt::{BurckhardtParams, BurckhardtSet, BurckhardtTire};
+pub use check::{check_forces, FaultKind, ForceFault, FX_PER_FZ_MAX};
 pub use linear::{LinearParams, LinearTire};
 pub use magic::{MagicParams, MagicSet, MagicTire};
 pub use mf::{MfTire, MfVariant, MfVersion};

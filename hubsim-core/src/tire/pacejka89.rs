@@ -5,6 +5,7 @@
 
 use serde::Deserialize;
 
+use super::check::FX_PER_FZ_MAX;
 use super::kernels;
 use super::model::KernelModel;
 use super::model::{
@@ -90,11 +91,15 @@ impl Pacejka89Params {
             check_finite(name, value)?;
         }
         check_range("b0", self.b0, 0.1, 10.0)?;
-        if self.b2 <= 0.0 {
+        // b2/1000 is the peak friction coefficient at light load (MXV8: 1.144).
+        if self.b2 <= 0.0 || self.b2 > 1000.0 * FX_PER_FZ_MAX {
             return Err(Error::InvalidParameter {
                 field: "b2".into(),
                 value: self.b2,
-                reason: "the peak friction (N per kN of load) must be positive".into(),
+                reason: format!(
+                    "the peak friction (N per kN of load) must lie in (0, {}]: b2/1000 is the friction coefficient at light load (published tires: 1000 to 1800)",
+                    1000.0 * FX_PER_FZ_MAX
+                ),
             });
         }
         let default_max_kn = if self.b1 < 0.0 {

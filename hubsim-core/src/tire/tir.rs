@@ -177,7 +177,62 @@ impl TirFile {
     pub fn text(&self, section: &str, key: &str) -> Option<&str> {
         self.entry(section, key).map(|e| e.value.as_str())
     }
+
+    /// Checks that the `[UNITS]` section, if present, declares SI units: hubsim reads the
+    /// coefficients as SI and does not convert (docs/tire-files.md). `LENGTH` must be
+    /// `'meter'`, `FORCE` `'newton'`, `ANGLE` `'radians'`, `MASS` `'kg'`, `TIME` `'second'` and
+    /// `PRESSURE` (if given) `'pascal'`; the usual spellings of each (`'metre'`, `'m'`,
+    /// `'N'`, `'radian'`, `'rad'`, `'kilogram'`, `'s'`, `'Pa'`) are accepted, in any case.
+    ///
+    /// ```
+    /// use hubsim_core::tire::tir::TirFile;
+    ///
+    /// let ok = TirFile::parse("[UNITS]\nLENGTH = 'meter'\nANGLE = 'radian'\n", "si.tir")?;
+    /// assert!(ok.check_si_units().is_ok());
+    /// let mm = TirFile::parse("[UNITS]\nLENGTH = 'mm'\n", "mm.tir")?;
+    /// assert_eq!(
+    ///     mm.check_si_units().unwrap_err().to_string(),
+    ///     "mm.tir:2: [UNITS] LENGTH: unit `mm` is not supported: hubsim reads SI files only \
+    ///      (accepted: 'meter'); convert the file's coefficients to SI units"
+    /// );
+    /// # Ok::<(), hubsim_core::Error>(())
+    /// ```
+    pub fn check_si_units(&self) -> Result<()> {
+        let Some(units) = self.section("UNITS") else {
+            return Ok(());
+        };
+        for entry in &units.entries {
+            let Some((_, accepted)) = SI_UNITS.iter().find(|(key, _)| *key == entry.key) else {
+                continue;
+            };
+            let value = entry.value.trim();
+            if !accepted.iter().any(|a| a.eq_ignore_ascii_case(value)) {
+                return Err(self.error(
+                    entry.line,
+                    "UNITS",
+                    &entry.key,
+                    format!(
+                        "unit `{}` is not supported: hubsim reads SI files only (accepted: '{}'); convert the file's coefficients to SI units",
+                        shorten(value),
+                        accepted[0]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
+
+/// The `[UNITS]` keys and the spellings of their SI unit (the first is the one the message
+/// names).
+const SI_UNITS: [(&str, &[&str]); 6] = [
+    ("LENGTH", &["meter", "meters", "metre", "metres", "m"]),
+    ("FORCE", &["newton", "newtons", "N"]),
+    ("ANGLE", &["radians", "radian", "rad"]),
+    ("MASS", &["kg", "kilogram", "kilograms"]),
+    ("TIME", &["second", "seconds", "s", "sec"]),
+    ("PRESSURE", &["pascal", "pascals", "Pa"]),
+];
 
 /// The file and 1-based line being parsed, for errors.
 struct LineAt<'a> {
