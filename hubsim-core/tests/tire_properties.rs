@@ -42,8 +42,15 @@ fn table() -> Tire {
     Tire::Table(TableTire::from_points(&pts).expect("grid"))
 }
 
-/// Every model, with a flag: symmetric (no shifts).
+/// Every model, with a flag: symmetric (no shifts); built once (an MF tire is checked on a
+/// grid as it is built) and cloned for each case.
 fn all_models() -> Vec<(&'static str, Tire, bool)> {
+    static MODELS: std::sync::OnceLock<Vec<(&'static str, Tire, bool)>> =
+        std::sync::OnceLock::new();
+    MODELS.get_or_init(build_all_models).clone()
+}
+
+fn build_all_models() -> Vec<(&'static str, Tire, bool)> {
     let mut asym = mxv8();
     asym.b9 = 0.01;
     asym.b10 = 0.3;

@@ -5,10 +5,12 @@
 //! on a grid over its inputs ([`check_forces`]), and refused at the first point that fails.
 //!
 //! ## The grid
-//! * slip κ: −1 to 1 in steps of 0.05, plus ±0.001, ±0.01, ±0.02 and the model's own bounds;
+//! * slip κ: 0, ±0.001, ±0.01, ±0.02, ±0.05, ±0.1, ±0.15, ±0.2, ±0.3, ±0.5, ±0.7, ±1 and the
+//!   model's own bounds;
 //! * load Fz: 0, 1 % … 300 % of the nominal load, the model's maximum load, 1.5 times it and
 //!   [`FZ_LIMIT_N`] (the largest load any model evaluates);
-//! * surface μ_n: 0.05, 0.1, 0.3, 0.5, 0.8, 1.0 and 1.2 (ice to a dry high-grip test track);
+//! * surface μ_n: 0.05, 0.1, 0.3, 0.5, 0.8, 1.0 and 1.2 (ice to a dry high-grip test track) at
+//!   α = γ = 0 and the tire's own pressure; 0.05, 1.0 and 1.2 at the other combinations below;
 //! * slip angle, camber and pressure (where the model uses them): 0 (or the tire's own
 //!   pressure), each bound of the model's range (within ±π/2 for the angles) and the corners
 //!   where both angles are at a bound.
@@ -30,11 +32,15 @@ pub const FX_PER_FZ_MAX: f64 = 3.0;
 /// The surfaces of the grid (μ_n).
 const MU_GRID: [f64; 7] = [0.05, 0.1, 0.3, 0.5, 0.8, 1.0, 1.2];
 
+/// The surfaces of the grid at slip angle, camber or pressure other than 0 / the tire's own.
+const MU_EXTREMES: [f64; 3] = [0.05, 1.0, 1.2];
+
 /// The loads of the grid as fractions of the nominal load.
 const LOAD_FRACTIONS: [f64; 11] = [0.0, 0.01, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0];
 
-/// Slips of the grid besides the steps of 0.05.
-const SMALL_SLIPS: [f64; 6] = [-0.02, -0.01, -0.001, 0.001, 0.01, 0.02];
+/// The positive slips of the grid (each also negative): dense where the curve rises and
+/// peaks, sparse where it slides.
+const SLIPS: [f64; 11] = [0.001, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.7, 1.0];
 
 /// The first point of the grid at which a tire's force (or slip stiffness) is not sane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,7 +65,8 @@ pub enum FaultKind {
 }
 
 impl std::fmt::Display for ForceFault {
-    /// `Fx = inf N at κ = 0.05, Fz = 4000 N, μ_n = 1 (α = 0 rad, γ = 0 rad): …` on one line.
+    /// `the force Fx is infinite (the formula overflows) at κ = 0.05, Fz = 4000 N, …` on one
+    /// line.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let i = &self.input;
         let at = format!(
@@ -72,26 +79,45 @@ impl std::fmt::Display for ForceFault {
             i.pressure_pa
                 .map_or(String::new(), |p| format!(", p = {} Pa", fmt_value(p)))
         );
-        let v = fmt_sig(self.value);
+        let v = self.value;
+        let shown = if v.is_nan() {
+            "undefined (the formula gives 0/0 or ∞ − ∞)".to_string()
+        } else if v.is_infinite() {
+            let sign = if v < 0.0 { "minus " } else { "" };
+            format!("{sign}infinite (the formula overflows)")
+        } else {
+            format!("{} N", fmt_sig(v))
+        };
         match self.kind {
-            FaultKind::NotFinite => write!(f, "the force is Fx = {v} N at {at}: not a finite number"),
+            FaultKind::NotFinite => write!(f, "the force Fx is {shown} at {at}"),
             FaultKind::TooLarge => write!(
                 f,
-                "the force is Fx = {v} N at {at}: more than {FX_PER_FZ_MAX}·max(1, μ_n)·Fz + 1 N = {} N, no tire grips that much",
+                "the force is Fx = {shown} at {at}: more than {FX_PER_FZ_MAX}·max(1, μ_n)·Fz + 1 N = {} N, no tire grips that much",
                 fmt_sig(force_bound_n(i))
+            ),
+            FaultKind::SlipStiffness if v.is_finite() => write!(
+                f,
+                "the slip stiffness is {} N per unit slip at {at}: it must not be negative (a negative one makes the force oppose the slip)",
+                fmt_sig(v)
             ),
             FaultKind::SlipStiffness => write!(
                 f,
-                "the slip stiffness is {v} N per unit slip at {at}: it must be finite and not negative (a negative one makes the force oppose the slip)"
+                "the slip stiffness is {shown} at {at}: it must be finite and not negative"
             ),
         }
     }
 }
 
 /// A number for a message: plain for ordinary magnitudes, in exponent form for very large or
-/// very small ones (`1e308`, not 309 digits).
+/// very small ones (`1e308`, not 309 digits); `∞`, `−∞` and `undefined` for the others.
 pub fn fmt_value(v: f64) -> String {
     let a = v.abs();
+    if v.is_nan() {
+        return "undefined".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "∞" } else { "−∞" }.into();
+    }
     if v.is_finite() && a != 0.0 && !(1e-4..1e7).contains(&a) {
         format!("{v:e}")
     } else {
@@ -128,9 +154,12 @@ pub fn check_forces(
 ) -> std::result::Result<(), ForceFault> {
     let slips = slip_grid(tire);
     let loads = load_grid(tire, fz_nominal_n);
-    for base in corner_inputs(tire) {
+    for (i, base) in corner_inputs(tire).into_iter().enumerate() {
+        // Every surface at α = γ = 0 and the tire's own pressure; the extreme surfaces (where
+        // the friction scale acts most) at the other corners, to keep the check quick.
+        let mus: &[f64] = if i == 0 { &MU_GRID } else { &MU_EXTREMES };
         for &fz_n in &loads {
-            for mu in MU_GRID {
+            for &mu in mus {
                 let at = TireInput {
                     fz_n,
                     mu_scale: mu,
@@ -186,11 +215,11 @@ fn check_stiffness(
     })
 }
 
-/// κ from −1 to 1 in steps of 0.05, the small slips and the model's bounds (if within ±10).
+/// κ = 0, ± the slips of [`SLIPS`] and the model's bounds (if within ±10).
 fn slip_grid(tire: &dyn LongitudinalTire) -> Vec<f64> {
     let limits = tire.limits();
-    let mut slips: Vec<f64> = (-20..=20).map(|i| f64::from(i) / 20.0).collect();
-    slips.extend(SMALL_SLIPS);
+    let mut slips = vec![0.0];
+    slips.extend(SLIPS.iter().flat_map(|s| [-s, *s]));
     slips.extend(
         [limits.slip_min, limits.slip_max]
             .into_iter()
