@@ -14,6 +14,7 @@ mod identify;
 mod run;
 mod surface;
 mod tire;
+mod tire_validation;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
