@@ -204,15 +204,16 @@ fn locate(err: hubsim_core::Error, text: &str, file: &str) -> anyhow::Error {
 }
 
 /// Refuses a tire whose force is not finite or absurd somewhere on the grid of
-/// [`check_forces`], naming the file and the first point (the `.tir` files are checked as
-/// they are built).
+/// [`check_forces`], naming the file and the first point (a `.tir` file is checked as it is
+/// built, in the default conventions; an `mf` TOML file may choose others, so it is checked
+/// again here).
 fn check_tire_forces(tire: &Tire, file: &str) -> Result<()> {
-    // The models of a TOML file have no nominal load: a passenger car's wheel load.
-    const FZ_NOMINAL_N: f64 = 4000.0;
-    if matches!(tire, Tire::Mf(_)) {
-        return Ok(());
-    }
-    check_forces(tire, FZ_NOMINAL_N).map_err(|fault| {
+    // The other models have no nominal load: a passenger car's wheel load.
+    let fz_nominal_n = match tire {
+        Tire::Mf(mf) => mf.fnomin_n(),
+        _ => 4000.0,
+    };
+    check_forces(tire, fz_nominal_n).map_err(|fault| {
         anyhow!(
             "{file}: {fault}: the coefficients of this `{}` tire do not make a tire",
             tire.model_name()

@@ -137,7 +137,8 @@ impl InputLimits {
 pub struct Clamped {
     /// Slip was clamped to the valid range.
     pub slip: bool,
-    /// Load was above the maximum and `Fx` was extrapolated in proportion to load.
+    /// Load was above the maximum and `Fx` was extrapolated in proportion to load (above
+    /// [`FZ_LIMIT_N`]: evaluated at [`FZ_LIMIT_N`], the force capped there).
     pub fz: bool,
     /// Slip angle was clamped.
     pub alpha: bool,
