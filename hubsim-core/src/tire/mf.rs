@@ -244,6 +244,20 @@ struct Bound {
     reason: String,
 }
 
+/// Why a scale factor `lambda` (of a product `what` = `product`, at most `max`) is refused.
+fn scale_reason(lambda: f64, what: &str, product: f64, max: f64) -> String {
+    if lambda > 0.0 {
+        format!(
+            "the scaled {what} = {} must be at most {}",
+            fmt_sig(product),
+            fmt_value(max)
+        )
+    } else {
+        "a scale factor must be > 0 (a negative one reverses the force: traction that brakes)"
+            .into()
+    }
+}
+
 impl Bound {
     fn new(
         section: &'static str,
@@ -452,9 +466,9 @@ impl MfTire {
                 format!("the scaled nominal load FNOMIN·LFZO = {} N must lie in [100, 1e6] N", fmt_sig(fz0_n))),
             Bound::new(SCALING, "LCX", self.lcx, self.lcx > 0.0, "a scale factor must be > 0".into()),
             Bound::new(SCALING, "LMUX", self.lmux, self.lmux > 0.0 && self.pdx1 * self.lmux <= FX_PER_FZ_MAX,
-                format!("must be > 0 (a negative one reverses the force) and the scaled friction coefficient PDX1·LMUX = {} at most {FX_PER_FZ_MAX}", fmt_sig(self.pdx1 * self.lmux))),
+                scale_reason(self.lmux, "friction coefficient PDX1·LMUX", self.pdx1 * self.lmux, FX_PER_FZ_MAX)),
             Bound::new(SCALING, "LKX", self.lkx, self.lkx > 0.0 && self.pkx1 * self.lkx <= 1000.0,
-                format!("must be > 0 (a negative one reverses the force: traction that brakes) and the scaled slip stiffness PKX1·LKX = {} at most 1000", fmt_sig(self.pkx1 * self.lkx))),
+                scale_reason(self.lkx, "slip stiffness PKX1·LKX", self.pkx1 * self.lkx, 1000.0)),
         ];
         b.extend(self.range_bounds());
         b.extend(self.operating_bounds());
