@@ -15,6 +15,7 @@ mod outputs;
 mod run;
 mod surface;
 mod tire;
+mod tire_validation;
 mod validation;
 
 use serde_json::Value;
