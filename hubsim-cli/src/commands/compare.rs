@@ -105,7 +105,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         "name": title,
         "reference": all[0].stand.name(),
         "stands": all.iter().map(|fig| comparison_row(fig, &all[0])).collect::<Vec<_>>(),
-        "files": { "plots": plots },
+        "files": { "plots": plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>() },
     });
     let path = a.out.join("compare.json");
     crate::output::write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;

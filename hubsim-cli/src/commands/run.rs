@@ -468,8 +468,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         "wall_time_s": wall_s,
         "real_time_factor": s.duration_s / wall_s.max(1e-9),
         "files": {
-            "timeseries": ts,
-            "plots": plots,
+            "timeseries": ts.display().to_string(),
+            "plots": plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         },
     });
     let summary_path = a.out.join("summary.json");

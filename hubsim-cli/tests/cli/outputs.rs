@@ -235,3 +235,30 @@ fn a_run_too_big_for_its_output_is_refused_before_it_starts() {
     assert!(err.contains("run.output_interval_ms"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn a_folder_name_that_is_not_utf8_is_written_and_named_not_a_panic() {
+    use std::os::unix::ffi::OsStrExt;
+    let out = tmp("").join(std::ffi::OsStr::from_bytes(b"run-\xff"));
+    let _ = std::fs::remove_dir_all(&out);
+    let done = Command::new(env!("CARGO_BIN_EXE_hubsim"))
+        .args([
+            "run",
+            "examples/scenarios/tip-in-road.toml",
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(root())
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert!(done.status.success(), "{stderr}");
+    let summary: serde_json::Value = serde_json::from_slice(&done.stdout).expect("JSON");
+    let ts = summary["files"]["timeseries"].as_str().expect("a string");
+    assert!(
+        ts.ends_with("timeseries.csv") && ts.contains('\u{fffd}'),
+        "{ts}"
+    );
+    assert_whole_csv(&out.join("timeseries.csv"));
+}
