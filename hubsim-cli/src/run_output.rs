@@ -92,33 +92,54 @@ pub fn check_output_size(
 ) -> Result<()> {
     let bytes = estimated_bytes(rows, columns);
     let size = human_bytes(bytes);
-    let lower =
-        "raise run.output_interval_ms (e.g. `--set run.output_interval_ms=100`) or shorten the run";
-    if bytes > limit_gb * 1e9 {
-        bail!(
-            "the time series would be about {size} ({rows} rows of {columns} columns, one every {output_interval_ms} ms): above the limit of {limit_gb} GB; {lower}, or raise the limit with --max-output-gb"
-        );
+    let probe = probe_dir(dir);
+    let (limit, what) = match crate::output::free_bytes(probe) {
+        Some(free) if (free as f64) < limit_gb * 1e9 => (
+            free as f64,
+            format!("the {} free in {}", human_bytes(free as f64), probe.display()),
+        ),
+        _ => (limit_gb * 1e9, format!("the limit of {limit_gb} GB (--max-output-gb)")),
+    };
+    if bytes <= limit {
+        return Ok(());
     }
-    let probe = if dir.exists() {
-        dir
+    let fit_ms = nice_ceil(output_interval_ms * bytes / limit);
+    let lower = if fit_ms <= MAX_OUTPUT_INTERVAL_MS {
+        format!("record less often (`--set run.output_interval_ms={fit_ms}` would fit) or shorten the run")
     } else {
-        dir.parent().unwrap_or(Path::new("."))
+        "shorten the run".to_string()
     };
-    let probe = if probe.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        probe
-    };
-    if let Some(free) = crate::output::free_bytes(probe) {
-        if bytes > free as f64 {
-            bail!(
-                "the time series would be about {size} ({rows} rows of {columns} columns), but {} has {} free; {lower}, or write elsewhere (--out)",
-                probe.display(),
-                human_bytes(free as f64)
-            );
+    bail!(
+        "the time series would be about {size} ({rows} rows of {columns} columns, one every {output_interval_ms} ms): more than {what}; {lower}, write elsewhere (--out) or raise --max-output-gb"
+    );
+}
+
+/// The largest output interval a scenario may set \[ms\].
+const MAX_OUTPUT_INTERVAL_MS: f64 = 60_000.0;
+
+/// The folder whose file system `dir` will be on (itself, or the nearest existing parent).
+fn probe_dir(dir: &Path) -> &Path {
+    let mut probe = dir;
+    while !probe.exists() {
+        match probe.parent() {
+            Some(p) if !p.as_os_str().is_empty() => probe = p,
+            _ => return Path::new("."),
         }
     }
-    Ok(())
+    probe
+}
+
+/// The smallest of 1, 2, 5, 10, 20, 50, … not below `x`.
+fn nice_ceil(x: f64) -> f64 {
+    let mut step = 1.0;
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            if m * step >= x {
+                return m * step;
+            }
+        }
+        step *= 10.0;
+    }
 }
 
 /// A size in kB, MB or GB (decimal), three significant digits.
