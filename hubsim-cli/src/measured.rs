@@ -1,17 +1,72 @@
 //! Measured data in: a CSV log (or the simulator's own `timeseries.csv`) with the columns named
 //! on the command line or in a small TOML file (`--columns FILE`), each optionally with a unit
-//! (`v:km/h`, `n_fl:rpm`, `t:ms`), converted to SI once.
+//! (`v:km/h`, `n_fl:rpm`, `t:ms`) of the option's dimension, converted to SI once.
 //!
-//! What real logs contain and how it is met: lines before the header (the header is the first
-//! line that has the time column), `;` or tab as the separator, NaN, `-` or empty cells (the
-//! sample is left out of that signal only), repeated time stamps (the first is kept), time
-//! stamps out of order (sorted), and signals sampled at different rates in one file (each
-//! signal keeps its own valid samples and is interpolated onto the time base the procedure
-//! uses). Each of these is counted and reported, never silently.
+//! What real logs contain and how it is met: a UTF-8 byte-order mark (dropped), lines before
+//! the header (the header is the first line that has the time column), `,`, `;`, tab or blanks
+//! as the separator and `.` or `,` as the decimal mark (detected from the header and the first
+//! data lines, or given with `--delimiter` / `--decimal`; a `,` decimal needs `;`, tab or
+//! blanks as the separator), rows whose time cell is text (a units row, an end marker: left
+//! out), NaN, `-` or empty cells (the sample is left out of that signal only), repeated time
+//! stamps (the first is kept), time stamps slightly out of order (sorted), gaps in the record
+//! (reported), and signals sampled at different rates in one file (each signal keeps its own
+//! valid samples and is interpolated onto the time base the procedure uses). Each of these is
+//! counted and reported with the first line it happens on, never silently. What cannot be read
+//! without guessing is an error naming the file, the line, the column and the cell: a value
+//! that is not a number, a row with more cells than the header, a time that goes back by more
+//! than ten sample intervals (two records in one file), a separator or decimal mark that the
+//! first lines leave ambiguous.
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, bail, Result};
 use serde::Deserialize;
 use std::path::Path;
+
+/// What a unit measures: each option takes the units of one dimension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dim {
+    /// Time (`s`, `ms`).
+    Time,
+    /// Speed (`m/s`, `km/h`, `mph`).
+    Speed,
+    /// Angular speed (`rad/s`, `rpm`, `rev/s`).
+    AngularSpeed,
+    /// Force (`N`, `kN`).
+    Force,
+    /// Torque (`Nm`, `N·m`).
+    Torque,
+    /// Length (`m`, `mm`).
+    Length,
+    /// Temperature (`K`, `degC`, `°C`).
+    Temperature,
+    /// Any of them (a signal compared only with another of its kind, as in `align`).
+    Any,
+}
+
+impl Dim {
+    /// The dimension's name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Dim::Time => "time",
+            Dim::Speed => "speed",
+            Dim::AngularSpeed => "angular speed",
+            Dim::Force => "force",
+            Dim::Torque => "torque",
+            Dim::Length => "length",
+            Dim::Temperature => "temperature",
+            Dim::Any => "any quantity",
+        }
+    }
+
+    /// The units of this dimension, comma-separated.
+    pub fn units(self) -> String {
+        UNITS
+            .iter()
+            .filter(|u| self == Dim::Any || u.3 == self)
+            .map(|u| u.0)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
 
 /// A unit a column may be given in, with its factor (and offset) to SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,26 +75,28 @@ pub struct Unit {
     offset: f64,
     /// How it is written.
     pub name: &'static str,
+    /// What it measures.
+    pub dim: Dim,
 }
 
-const UNITS: [(&str, f64, f64); 17] = [
-    ("s", 1.0, 0.0),
-    ("ms", 1e-3, 0.0),
-    ("m/s", 1.0, 0.0),
-    ("km/h", 1.0 / 3.6, 0.0),
-    ("mph", 0.44704, 0.0),
-    ("rad/s", 1.0, 0.0),
-    ("rpm", std::f64::consts::PI / 30.0, 0.0),
-    ("rev/s", 2.0 * std::f64::consts::PI, 0.0),
-    ("N", 1.0, 0.0),
-    ("kN", 1e3, 0.0),
-    ("Nm", 1.0, 0.0),
-    ("N·m", 1.0, 0.0),
-    ("m", 1.0, 0.0),
-    ("mm", 1e-3, 0.0),
-    ("K", 1.0, 0.0),
-    ("degC", 1.0, 273.15),
-    ("°C", 1.0, 273.15),
+const UNITS: [(&str, f64, f64, Dim); 17] = [
+    ("s", 1.0, 0.0, Dim::Time),
+    ("ms", 1e-3, 0.0, Dim::Time),
+    ("m/s", 1.0, 0.0, Dim::Speed),
+    ("km/h", 1.0 / 3.6, 0.0, Dim::Speed),
+    ("mph", 0.44704, 0.0, Dim::Speed),
+    ("rad/s", 1.0, 0.0, Dim::AngularSpeed),
+    ("rpm", std::f64::consts::PI / 30.0, 0.0, Dim::AngularSpeed),
+    ("rev/s", 2.0 * std::f64::consts::PI, 0.0, Dim::AngularSpeed),
+    ("N", 1.0, 0.0, Dim::Force),
+    ("kN", 1e3, 0.0, Dim::Force),
+    ("Nm", 1.0, 0.0, Dim::Torque),
+    ("N·m", 1.0, 0.0, Dim::Torque),
+    ("m", 1.0, 0.0, Dim::Length),
+    ("mm", 1e-3, 0.0, Dim::Length),
+    ("K", 1.0, 0.0, Dim::Temperature),
+    ("degC", 1.0, 273.15, Dim::Temperature),
+    ("°C", 1.0, 273.15, Dim::Temperature),
 ];
 
 impl Unit {
@@ -48,22 +105,44 @@ impl Unit {
         x * self.factor + self.offset
     }
 
-    fn parse(s: &str) -> Result<Unit> {
+    fn parse(s: &str) -> Option<Unit> {
         UNITS
             .iter()
-            .find(|(n, _, _)| *n == s)
-            .map(|&(name, factor, offset)| Unit {
+            .find(|(n, _, _, _)| *n == s)
+            .map(|&(name, factor, offset, dim)| Unit {
                 factor,
                 offset,
                 name,
-            })
-            .ok_or_else(|| {
-                anyhow!(
-                    "unknown unit `{s}`; known: {}",
-                    UNITS.iter().map(|u| u.0).collect::<Vec<_>>().join(", ")
-                )
+                dim,
             })
     }
+}
+
+/// The SI unit of a dimension (the values as they stand for [`Dim::Any`]).
+pub fn si(dim: Dim) -> Unit {
+    let name = match dim {
+        Dim::Time => "s",
+        Dim::Speed => "m/s",
+        Dim::AngularSpeed => "rad/s",
+        Dim::Force => "N",
+        Dim::Torque => "N·m",
+        Dim::Length => "m",
+        Dim::Temperature => "K",
+        Dim::Any => {
+            return Unit {
+                factor: 1.0,
+                offset: 0.0,
+                name: "-",
+                dim,
+            }
+        }
+    };
+    Unit::parse(name).unwrap_or(Unit {
+        factor: 1.0,
+        offset: 0.0,
+        name,
+        dim,
+    })
 }
 
 /// A column and its unit.
@@ -76,14 +155,35 @@ pub struct ColumnSpec {
 }
 
 impl ColumnSpec {
-    /// Parses `NAME` or `NAME:UNIT`.
-    pub fn parse(s: &str) -> Result<ColumnSpec> {
+    /// Parses `NAME` or `NAME:UNIT` for `option` (`--speed`, or `` `speed` in FILE ``), whose
+    /// unit must be one of `dim`: a unit of another dimension (`--speed v:rpm`) is an error
+    /// naming the option, the unit and the units accepted.
+    pub fn parse_as(s: &str, option: &str, dim: Dim) -> Result<ColumnSpec> {
         let (name, unit) = match s.rsplit_once(':') {
-            Some((n, u)) => (n.trim(), Some(Unit::parse(u.trim())?)),
+            Some((n, u)) => {
+                let u = u.trim();
+                let unit = Unit::parse(u).ok_or_else(|| {
+                    anyhow!(
+                        "{option} {s}: unknown unit `{u}`; units of {}: {}",
+                        dim.name(),
+                        dim.units()
+                    )
+                })?;
+                if dim != Dim::Any && unit.dim != dim {
+                    bail!(
+                        "{option} {s}: `{u}` is a unit of {}, not of {} (units of {}: {})",
+                        unit.dim.name(),
+                        dim.name(),
+                        dim.name(),
+                        dim.units()
+                    );
+                }
+                (n.trim(), Some(unit))
+            }
             None => (s.trim(), None),
         };
         if name.is_empty() {
-            bail!("empty column name in `{s}`");
+            bail!("{option} {s}: empty column name");
         }
         Ok(ColumnSpec {
             name: name.to_string(),
@@ -133,6 +233,302 @@ impl ColumnsFile {
     }
 }
 
+/// How a log's cells are separated and its decimals written: the options every command that
+/// reads a log takes (detected when not given).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct FormatArgs {
+    /// Column separator of the log: `,`, `;`, `tab` or `space` (blanks); default: detected
+    /// from the header and the first data lines.
+    #[arg(long)]
+    pub delimiter: Option<String>,
+    /// Decimal mark of the log: `.` or `,` (with `,` the separator must be `;`, tab or
+    /// blanks); default: detected from the first data lines.
+    #[arg(long)]
+    pub decimal: Option<String>,
+}
+
+/// A column separator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sep {
+    /// One character (`,`, `;`, tab).
+    Char(char),
+    /// Runs of blanks (spaces or tabs).
+    Blanks,
+}
+
+impl Sep {
+    /// The cells of `line`, trimmed and unquoted.
+    pub fn split(self, line: &str) -> Vec<&str> {
+        match self {
+            Sep::Char(c) => line
+                .split(c)
+                .map(|c| c.trim().trim_matches('"').trim())
+                .collect(),
+            Sep::Blanks => line.split_whitespace().map(|c| c.trim_matches('"')).collect(),
+        }
+    }
+
+    /// How it is named in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sep::Char(',') => "`,`",
+            Sep::Char(';') => "`;`",
+            Sep::Char('\t') => "tab",
+            Sep::Char(_) => "the given separator",
+            Sep::Blanks => "blanks",
+        }
+    }
+}
+
+impl FormatArgs {
+    /// The separator asked for, if any.
+    fn sep(&self) -> Result<Option<Sep>> {
+        let Some(d) = &self.delimiter else {
+            return Ok(None);
+        };
+        Ok(Some(match d.as_str() {
+            "," => Sep::Char(','),
+            ";" => Sep::Char(';'),
+            "tab" | "\\t" | "\t" => Sep::Char('\t'),
+            "space" | "blank" | "blanks" | " " => Sep::Blanks,
+            other => bail!("--delimiter {other:?}: one of `,`, `;`, `tab`, `space`"),
+        }))
+    }
+
+    /// The decimal mark asked for, if any.
+    fn decimal(&self) -> Result<Option<char>> {
+        match self.decimal.as_deref() {
+            None => Ok(None),
+            Some(".") => Ok(Some('.')),
+            Some(",") => Ok(Some(',')),
+            Some(other) => bail!("--decimal {other:?}: `.` or `,`"),
+        }
+    }
+}
+
+/// A cell read as a number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// A finite number.
+    Value(f64),
+    /// Empty, `NaN`, `-`, `n/a`, `null` and the like: no sample.
+    Missing,
+    /// Anything else: not a number.
+    Junk,
+}
+
+/// The markers loggers write for "no value" (compared in lower case).
+const MISSING: [&str; 10] = [
+    "", "nan", "-nan", "-", "--", "---", "n/a", "na", "#n/a", "null",
+];
+
+/// `cell` as a number with the decimal mark `decimal`.
+pub fn cell_value(cell: &str, decimal: char) -> Cell {
+    let lower = cell.to_ascii_lowercase();
+    if MISSING.contains(&lower.as_str()) {
+        return Cell::Missing;
+    }
+    let text = match decimal {
+        ',' if cell.contains('.') => return Cell::Junk,
+        ',' => cell.replacen(',', ".", 1),
+        _ if cell.contains(',') => return Cell::Junk,
+        _ => cell.to_string(),
+    };
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Cell::Value(v),
+        _ => Cell::Junk,
+    }
+}
+
+/// `cell` looks like a number written with a decimal comma (`1,5`, `-0,25e3`).
+fn comma_decimal(cell: &str) -> bool {
+    let mut parts = cell.splitn(2, ',');
+    let (Some(a), Some(b)) = (parts.next(), parts.next()) else {
+        return false;
+    };
+    let a = a.strip_prefix(['-', '+']).unwrap_or(a);
+    !a.is_empty()
+        && a.bytes().all(|c| c.is_ascii_digit())
+        && !b.contains(',')
+        && b.starts_with(|c: char| c.is_ascii_digit())
+        && format!("0.{b}").parse::<f64>().is_ok()
+}
+
+/// `cell` is a number written with a decimal point.
+fn point_decimal(cell: &str) -> bool {
+    cell.contains('.') && cell.parse::<f64>().is_ok_and(f64::is_finite)
+}
+
+/// A table read from a CSV-like text: the header row (the first line with `key`), the data
+/// rows after it, the separator and the decimal mark.
+#[derive(Debug, Clone)]
+pub struct Table<'a> {
+    /// The file, for messages.
+    pub source: String,
+    /// 1-based line of the header row.
+    pub header_line: usize,
+    /// Column names.
+    pub names: Vec<String>,
+    /// Data rows: 1-based line and cells.
+    pub rows: Vec<(usize, Vec<&'a str>)>,
+    /// The separator.
+    pub sep: Sep,
+    /// The decimal mark.
+    pub decimal: char,
+}
+
+impl Table<'_> {
+    /// The index of column `name`; an error naming the header line and its columns if absent.
+    pub fn column(&self, name: &str) -> Result<usize> {
+        self.names.iter().position(|n| n == name).ok_or_else(|| {
+            anyhow!(
+                "{}:{}: missing column `{name}`; the header has: {}",
+                self.source,
+                self.header_line,
+                self.names.join(", ")
+            )
+        })
+    }
+
+    /// Cell `col` of data row `row` (empty when the row is shorter).
+    pub fn cell(&self, row: usize, col: usize) -> &str {
+        self.rows[row].1.get(col).copied().unwrap_or("")
+    }
+
+    /// The error for a cell that is not a number, with a hint at the decimal mark.
+    pub fn junk(&self, row: usize, col: usize) -> anyhow::Error {
+        let cell = self.cell(row, col);
+        let hint = match self.decimal {
+            '.' if cell.contains(',') => {
+                " (a decimal comma? then the separator must be `;` or tab, or give --delimiter and --decimal ,)"
+            }
+            ',' if cell.contains('.') => " (the file's decimal mark is `,`; else give --decimal .)",
+            _ => "",
+        };
+        anyhow!(
+            "{}:{}: column `{}`: `{cell}` is not a finite number{hint}",
+            self.source,
+            self.rows[row].0,
+            self.names[col]
+        )
+    }
+}
+
+/// A line that holds data or a header (not blank, not a `#` comment).
+fn is_content(line: &str) -> bool {
+    !line.trim().is_empty() && !line.trim_start().starts_with('#')
+}
+
+/// Splits `text` (a UTF-8 byte-order mark dropped) into a [`Table`] whose header is the first
+/// line holding the column `key`, with the separator and the decimal mark given in `fmt` or
+/// detected: the separators (`,`, `;`, tab, blanks) that split the header into cells holding
+/// `key`, then those that split the first five data lines into as many cells; the decimal mark
+/// from the numbers in the first 50 data lines (`,` only with another separator than `,`).
+/// Ambiguity is an error asking for `--delimiter` or `--decimal`.
+pub fn parse_table<'a>(source: &str, text: &'a str, key: &str, fmt: &FormatArgs) -> Result<Table<'a>> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let lines: Vec<(usize, &str)> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| is_content(l))
+        .collect();
+    let seps = match fmt.sep()? {
+        Some(s) => vec![s],
+        None => vec![Sep::Char(','), Sep::Char(';'), Sep::Char('\t'), Sep::Blanks],
+    };
+    let header = lines.iter().enumerate().find_map(|(i, (n, l))| {
+        let found: Vec<Sep> = seps
+            .iter()
+            .copied()
+            .filter(|s| {
+                let cells = s.split(l);
+                cells.len() > 1 && cells.contains(&key)
+            })
+            .collect();
+        (!found.is_empty()).then_some((i, *n, found))
+    });
+    let Some((hi, header_line, found)) = header else {
+        bail!(
+            "{source}: no header line with the column `{key}` (looked for {} separated headers{})",
+            seps.iter().map(|s| s.name()).collect::<Vec<_>>().join(", "),
+            lines
+                .first()
+                .map_or(String::new(), |(n, l)| format!("; line {n} is `{}`", l.chars().take(60).collect::<String>()))
+        );
+    };
+    let data = &lines[hi + 1..];
+    let sep = choose_separator(source, header_line, lines[hi].1, data, &found)?;
+    let decimal = choose_decimal(source, sep, data, fmt)?;
+    Ok(Table {
+        source: source.to_string(),
+        header_line,
+        names: sep.split(lines[hi].1).iter().map(|c| c.to_string()).collect(),
+        rows: data.iter().map(|(n, l)| (*n, sep.split(l))).collect(),
+        sep,
+        decimal,
+    })
+}
+
+/// The one separator of `found` (those that split the header into cells holding the key)
+/// that also splits the first five data lines into as many cells as the header.
+fn choose_separator(
+    source: &str,
+    header_line: usize,
+    header: &str,
+    data: &[(usize, &str)],
+    found: &[Sep],
+) -> Result<Sep> {
+    if let [one] = found {
+        return Ok(*one);
+    }
+    let consistent: Vec<Sep> = found
+        .iter()
+        .copied()
+        .filter(|s| {
+            let n = s.split(header).len();
+            data.iter().take(5).all(|(_, l)| s.split(l).len() == n)
+        })
+        .collect();
+    match consistent.as_slice() {
+        [one] => Ok(*one),
+        _ => bail!(
+            "{source}:{header_line}: the header splits into columns at {}: give --delimiter (`,`, `;`, `tab` or `space`)",
+            found.iter().map(|s| s.name()).collect::<Vec<_>>().join(" and at ")
+        ),
+    }
+}
+
+/// The decimal mark: given (and then not `,` with a `,` separator), or `.` with a `,`
+/// separator, or the one the numbers in the first 50 data lines use (`.` if none shows).
+fn choose_decimal(source: &str, sep: Sep, data: &[(usize, &str)], fmt: &FormatArgs) -> Result<char> {
+    let given = fmt.decimal()?;
+    if sep == Sep::Char(',') {
+        if given == Some(',') {
+            bail!("--decimal , needs a separator other than `,` (give --delimiter `;` or tab)");
+        }
+        return Ok('.');
+    }
+    if let Some(d) = given {
+        return Ok(d);
+    }
+    let first = |test: fn(&str) -> bool| {
+        data.iter().take(50).find_map(|(n, l)| {
+            sep.split(l)
+                .into_iter()
+                .find(|c| test(c))
+                .map(|c| (*n, c.to_string()))
+        })
+    };
+    match (first(point_decimal), first(comma_decimal)) {
+        (Some((np, p)), Some((nc, c))) => bail!(
+            "{source}: `{p}` (line {np}) has a decimal point and `{c}` (line {nc}) a decimal comma: give --decimal . or --decimal ,"
+        ),
+        (None, Some(_)) => Ok(','),
+        _ => Ok('.'),
+    }
+}
+
 /// One signal: its valid samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Signal {
@@ -142,6 +538,8 @@ pub struct Signal {
     pub t: Vec<f64>,
     /// Values in SI.
     pub x: Vec<f64>,
+    /// The 1-based line of each sample in the file.
+    pub line: Vec<usize>,
 }
 
 impl Signal {
@@ -160,6 +558,21 @@ impl Signal {
     }
 }
 
+/// A gap in a log's time stamps: more than [`GAP_FACTOR`] times the median sample interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gap {
+    /// The time stamp before the gap \[s\].
+    pub from_s: f64,
+    /// The time stamp after it \[s\].
+    pub to_s: f64,
+    /// The 1-based line of the row after the gap.
+    pub line: usize,
+}
+
+/// A gap is a step of more than this many median sample intervals (a logger that drops a
+/// few samples stays below it; a pause, a restart or a cut-and-paste does not).
+pub const GAP_FACTOR: f64 = 10.0;
+
 /// A log read from a file: named signals on their own time stamps, plus the text columns
 /// asked for.
 #[derive(Debug, Clone)]
@@ -172,6 +585,10 @@ pub struct Log {
     pub text: Vec<(String, Vec<(f64, String)>)>,
     /// What was left out or repaired, for the user.
     pub notes: Vec<String>,
+    /// The median interval between time stamps \[s\].
+    pub median_dt_s: f64,
+    /// Gaps in the time stamps, in time order.
+    pub gaps: Vec<Gap>,
 }
 
 impl Log {
@@ -182,132 +599,207 @@ impl Log {
             .find(|s| s.name == name)
             .ok_or_else(|| anyhow!("{}: no signal `{name}`", self.source))
     }
+
+    /// A note for each gap (at most five, then how many more), saying what it does to
+    /// `consequence`.
+    pub fn gap_notes(&self, consequence: &str) -> Vec<String> {
+        let mut notes: Vec<String> = self
+            .gaps
+            .iter()
+            .take(5)
+            .map(|g| gap_note(g, self.median_dt_s, consequence))
+            .collect();
+        if self.gaps.len() > 5 {
+            notes.push(format!("{} more gap(s)", self.gaps.len() - 5));
+        }
+        notes
+    }
 }
 
-fn split_line(line: &str, sep: char) -> Vec<&str> {
-    line.split(sep)
-        .map(|c| c.trim().trim_matches('"'))
-        .collect()
+/// The message for one gap.
+pub fn gap_note(g: &Gap, median_dt_s: f64, consequence: &str) -> String {
+    format!(
+        "line {}: the time stamps jump by {} s (from {} s to {} s), more than {GAP_FACTOR}× the median sample interval of {} s: {consequence}",
+        g.line,
+        g.to_s - g.from_s,
+        g.from_s,
+        g.to_s,
+        median_dt_s
+    )
+}
+
+/// The median of `x` (0 for none).
+fn median(mut x: Vec<f64>) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    x.sort_by(f64::total_cmp);
+    x[x.len() / 2]
+}
+
+/// Rows of a table with a valid time stamp: `(time [s], row index)`, in file order, with the
+/// notes on the rows left out. A row with more (non-empty) cells than the header is an error.
+fn timed_rows(table: &Table, it: usize, unit: Unit, notes: &mut Vec<String>) -> Result<Vec<(f64, usize)>> {
+    let mut rows = Vec::new();
+    let mut skipped: Option<(usize, usize, String)> = None; // (count, first line, cell)
+    for (ri, (line, cells)) in table.rows.iter().enumerate() {
+        if cells.len() > table.names.len() && cells[table.names.len()..].iter().any(|c| !c.is_empty()) {
+            let hint = if table.sep == Sep::Char(',') {
+                " (decimal commas need `;` or tab as the separator)"
+            } else {
+                ""
+            };
+            bail!(
+                "{}:{line}: {} cells, the header (line {}) has {}{hint}",
+                table.source,
+                cells.len(),
+                table.header_line,
+                table.names.len()
+            );
+        }
+        match cell_value(table.cell(ri, it), table.decimal) {
+            Cell::Value(t) => rows.push((unit.to_si(t), ri)),
+            _ => {
+                let s = skipped.get_or_insert((0, *line, table.cell(ri, it).to_string()));
+                s.0 += 1;
+            }
+        }
+    }
+    if let Some((count, line, cell)) = skipped {
+        notes.push(format!(
+            "{count} row(s) without a valid time stamp left out (the first: line {line}, `{cell}` in `{}`)",
+            table.names[it]
+        ));
+    }
+    Ok(rows)
+}
+
+/// Puts `rows` in time order: a time that goes back by more than [`GAP_FACTOR`] median
+/// intervals is an error (two records in one file); a smaller step back is sorted, and of
+/// repeated time stamps the first row is kept, each with a note. Returns the median interval.
+fn order_rows(table: &Table, it: usize, rows: &mut Vec<(f64, usize)>, notes: &mut Vec<String>) -> Result<f64> {
+    let dt = median(
+        rows.windows(2)
+            .map(|w| w[1].0 - w[0].0)
+            .filter(|d| *d > 0.0)
+            .collect(),
+    );
+    let back: Vec<usize> = (1..rows.len()).filter(|&k| rows[k].0 < rows[k - 1].0).collect();
+    if let Some(&k) = back.iter().find(|&&k| rows[k - 1].0 - rows[k].0 > GAP_FACTOR * dt) {
+        bail!(
+            "{}:{}: column `{}`: the time goes back from {} s (line {}) to {} s; time stamps must increase (two records in one file? split it)",
+            table.source,
+            table.rows[rows[k].1].0,
+            table.names[it],
+            rows[k - 1].0,
+            table.rows[rows[k - 1].1].0,
+            rows[k].0
+        );
+    }
+    if let Some(&k) = back.first() {
+        notes.push(format!(
+            "{} time stamp(s) out of order (the first: line {}): sorted",
+            back.len(),
+            table.rows[rows[k].1].0
+        ));
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let before = rows.len();
+    let first_repeat = rows
+        .windows(2)
+        .find(|w| w[0].0 == w[1].0)
+        .map(|w| table.rows[w[1].1].0);
+    rows.dedup_by(|b, a| a.0 == b.0);
+    if let Some(line) = first_repeat {
+        notes.push(format!(
+            "{} repeated time stamp(s) (the first: line {line}): the first row of each kept",
+            before - rows.len()
+        ));
+    }
+    Ok(dt)
+}
+
+/// The numeric signal in column `col` over `rows`: NaN, `-` and empty cells are left out
+/// (noted with the first line), anything else that is not a number is an error.
+fn numeric_signal(
+    table: &Table,
+    rows: &[(f64, usize)],
+    (spec, unit): (&ColumnSpec, Unit),
+    col: usize,
+    notes: &mut Vec<String>,
+) -> Result<Signal> {
+    let (mut t, mut x, mut line) = (Vec::new(), Vec::new(), Vec::new());
+    let mut missing: Option<(usize, usize)> = None;
+    for &(time, ri) in rows {
+        match cell_value(table.cell(ri, col), table.decimal) {
+            Cell::Value(v) => {
+                t.push(time);
+                x.push(unit.to_si(v));
+                line.push(table.rows[ri].0);
+            }
+            Cell::Missing => missing.get_or_insert((0, table.rows[ri].0)).0 += 1,
+            Cell::Junk => return Err(table.junk(ri, col)),
+        }
+    }
+    if let Some((count, first)) = missing {
+        notes.push(format!(
+            "`{}`: {count} empty or NaN cell(s) left out (the first: line {first})",
+            spec.name
+        ));
+    }
+    Ok(Signal {
+        name: spec.name.clone(),
+        t,
+        x,
+        line,
+    })
 }
 
 /// Reads `path`: the time column `time`, the numeric columns `numeric` (each with its unit;
-/// `default_units[i]` when none is given) and the text columns `text`. Needs at least
-/// `min_points` valid samples per numeric signal.
+/// `default_units[i]` when none is given) and the text columns `text`, with the separator and
+/// decimal mark of `fmt` (detected where not given). Needs at least `min_points` valid samples
+/// per numeric signal.
 pub fn read_log(
     path: &Path,
     time: &ColumnSpec,
     numeric: &[(ColumnSpec, Unit)],
     text: &[String],
     min_points: usize,
+    fmt: &FormatArgs,
 ) -> Result<Log> {
     let source = path.display().to_string();
     let raw = crate::tire_file::read_text(path)?;
-    let lines: Vec<&str> = raw.lines().collect();
-    // The header: the first line that has the time column, with `,`, `;` or tab.
-    let mut header = None;
-    for (i, line) in lines.iter().enumerate() {
-        for sep in [',', ';', '\t'] {
-            let cells = split_line(line, sep);
-            if cells.len() > 1 && cells.contains(&time.name.as_str()) {
-                header = Some((i, sep, cells));
-                break;
-            }
-        }
-        if header.is_some() {
-            break;
-        }
-    }
-    let Some((header_line, sep, names)) = header else {
-        bail!(
-            "{source}: no header line with the time column `{}` (looked for `,`, `;` and tab separated headers)",
-            time.name
-        );
-    };
-    let index = |name: &str| -> Result<usize> {
-        names.iter().position(|n| *n == name).ok_or_else(|| {
-            anyhow!(
-                "{source}:{}: missing column `{name}`; the header has: {}",
-                header_line + 1,
-                names.join(", ")
-            )
-        })
-    };
-    let it = index(&time.name)?;
+    let table = parse_table(&source, &raw, &time.name, fmt)?;
+    let it = table.column(&time.name)?;
     let numeric_idx: Vec<usize> = numeric
         .iter()
-        .map(|(c, _)| index(&c.name))
+        .map(|(c, _)| table.column(&c.name))
         .collect::<Result<_>>()?;
-    let text_idx: Vec<usize> = text.iter().map(|n| index(n)).collect::<Result<_>>()?;
-    let time_unit = time.unit.unwrap_or(Unit {
-        factor: 1.0,
-        offset: 0.0,
-        name: "s",
-    });
-    let mut rows: Vec<(f64, usize)> = Vec::new(); // (time, line index)
-    let mut bad_time = 0;
-    for (k, line) in lines.iter().enumerate().skip(header_line + 1) {
-        if line.trim().is_empty() || line.trim_start().starts_with('#') {
-            continue;
-        }
-        let cells = split_line(line, sep);
-        match cells.get(it).and_then(|c| c.parse::<f64>().ok()) {
-            Some(t) if t.is_finite() => rows.push((time_unit.to_si(t), k)),
-            _ => bad_time += 1,
-        }
-    }
+    let text_idx: Vec<usize> = text.iter().map(|n| table.column(n)).collect::<Result<_>>()?;
     let mut notes = Vec::new();
-    if bad_time > 0 {
-        notes.push(format!(
-            "{bad_time} row(s) without a valid time stamp left out"
-        ));
-    }
-    // Time order, then one row per time stamp.
-    let unsorted = rows.windows(2).filter(|w| w[1].0 < w[0].0).count();
-    if unsorted > 0 {
-        notes.push(format!("{unsorted} time stamp(s) out of order: sorted"));
-    }
-    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let before = rows.len();
-    rows.dedup_by(|b, a| a.0 == b.0);
-    if rows.len() < before {
-        notes.push(format!(
-            "{} repeated time stamp(s): the first row of each kept",
-            before - rows.len()
-        ));
-    }
+    let mut rows = timed_rows(&table, it, time.unit.unwrap_or(si(Dim::Time)), &mut notes)?;
+    let median_dt_s = order_rows(&table, it, &mut rows, &mut notes)?;
+    let gaps = rows
+        .windows(2)
+        .filter(|w| w[1].0 - w[0].0 > GAP_FACTOR * median_dt_s && median_dt_s > 0.0)
+        .map(|w| Gap {
+            from_s: w[0].0,
+            to_s: w[1].0,
+            line: table.rows[w[1].1].0,
+        })
+        .collect();
     let mut signals = Vec::new();
     for ((spec, default_unit), &col) in numeric.iter().zip(&numeric_idx) {
         let unit = spec.unit.unwrap_or(*default_unit);
-        let (mut t, mut x) = (Vec::new(), Vec::new());
-        let mut missing = 0;
-        for &(time, k) in &rows {
-            let cells = split_line(lines[k], sep);
-            match cells.get(col).and_then(|c| c.parse::<f64>().ok()) {
-                Some(v) if v.is_finite() => {
-                    t.push(time);
-                    x.push(unit.to_si(v));
-                }
-                _ => missing += 1,
-            }
-        }
-        if missing > 0 {
-            notes.push(format!(
-                "`{}`: {missing} empty or non-numeric cell(s) left out",
-                spec.name
-            ));
-        }
-        if t.len() < min_points {
+        let s = numeric_signal(&table, &rows, (spec, unit), col, &mut notes)?;
+        if s.t.len() < min_points {
             bail!(
                 "{source}: column `{}` has {} valid sample(s); at least {min_points} are needed",
                 spec.name,
-                t.len()
+                s.t.len()
             );
         }
-        signals.push(Signal {
-            name: spec.name.clone(),
-            t,
-            x,
-        });
+        signals.push(s);
     }
     let texts = text
         .iter()
@@ -315,12 +807,9 @@ pub fn read_log(
         .map(|(name, &col)| {
             let values = rows
                 .iter()
-                .filter_map(|&(time, k)| {
-                    split_line(lines[k], sep)
-                        .get(col)
-                        .filter(|c| !c.is_empty())
-                        .map(|c| (time, c.to_string()))
-                })
+                .map(|&(time, ri)| (time, table.cell(ri, col)))
+                .filter(|(_, c)| !c.is_empty())
+                .map(|(time, c)| (time, c.to_string()))
                 .collect();
             (name.clone(), values)
         })
@@ -330,23 +819,17 @@ pub fn read_log(
         signals,
         text: texts,
         notes,
+        median_dt_s,
+        gaps,
     })
 }
 
-/// The SI unit of a role when the column gives none.
-pub fn si(name: &'static str) -> Unit {
-    Unit {
-        factor: 1.0,
-        offset: 0.0,
-        name,
-    }
-}
-
-/// Parses a list of `--wheel-speed` style specs, with a message naming the option.
-pub fn specs(option: &str, values: &[String]) -> Result<Vec<ColumnSpec>> {
+/// Parses a list of `--wheel-speed` style specs of dimension `dim`, with a message naming the
+/// option.
+pub fn specs(option: &str, values: &[String], dim: Dim) -> Result<Vec<ColumnSpec>> {
     values
         .iter()
-        .map(|v| ColumnSpec::parse(v).with_context(|| format!("--{option} {v}")))
+        .map(|v| ColumnSpec::parse_as(v, &format!("--{option}"), dim))
         .collect()
 }
 
@@ -361,6 +844,12 @@ pub fn warn_notes(log: &Log) {
 mod tests {
     use super::*;
 
+    impl ColumnSpec {
+        fn parse(s: &str) -> Result<ColumnSpec> {
+            ColumnSpec::parse_as(s, "the column", Dim::Any)
+        }
+    }
+
     #[test]
     fn units_and_specs() {
         let c = ColumnSpec::parse("v:km/h").expect("spec");
@@ -372,5 +861,44 @@ mod tests {
         assert!(ColumnSpec::parse(":rpm").is_err());
         let c = ColumnSpec::parse("T:°C").expect("spec");
         assert!((c.unit.expect("unit").to_si(20.0) - 293.15).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_unit_of_another_dimension_is_refused() {
+        let e = ColumnSpec::parse_as("v_kmh:rpm", "--speed", Dim::Speed)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "--speed v_kmh:rpm: `rpm` is a unit of angular speed, not of speed (units of speed: m/s, km/h, mph)"
+        );
+        assert!(ColumnSpec::parse_as("n:rpm", "--wheel-speed", Dim::AngularSpeed).is_ok());
+    }
+
+    #[test]
+    fn cells_with_either_decimal_mark() {
+        assert_eq!(cell_value("1,5", ','), Cell::Value(1.5));
+        assert_eq!(cell_value("1.5", '.'), Cell::Value(1.5));
+        assert_eq!(cell_value("1,5", '.'), Cell::Junk);
+        assert_eq!(cell_value("1.5", ','), Cell::Junk);
+        assert_eq!(cell_value("NaN", '.'), Cell::Missing);
+        assert_eq!(cell_value("", '.'), Cell::Missing);
+        assert_eq!(cell_value("inf", '.'), Cell::Junk);
+        assert_eq!(cell_value("1e999", '.'), Cell::Junk);
+        assert!(comma_decimal("-0,25") && !comma_decimal("1,2,3") && !comma_decimal("a,5"));
+    }
+
+    #[test]
+    fn separator_and_decimal_are_detected() {
+        let fmt = FormatArgs::default();
+        let t = parse_table("eu.csv", "\u{feff}time;speed\n0;1,5\n0,1;1,6\n", "time", &fmt)
+            .expect("table");
+        assert_eq!((t.sep, t.decimal, t.header_line), (Sep::Char(';'), ',', 1));
+        let t = parse_table("b.csv", "# x\ntime speed\n0.0 1.5\n", "time", &fmt).expect("table");
+        assert_eq!((t.sep, t.decimal, t.header_line), (Sep::Blanks, '.', 2));
+        let e = parse_table("m.csv", "time;v\n0;1.5\n1;1,5\n", "time", &fmt)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--decimal"), "{e}");
     }
 }

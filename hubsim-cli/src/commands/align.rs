@@ -8,7 +8,7 @@ use serde_json::json;
 use std::path::PathBuf;
 
 use super::{finite_f64, print_json};
-use crate::measured::{read_log, si, warn_notes, ColumnSpec};
+use crate::measured::{read_log, si, warn_notes, ColumnSpec, Dim, FormatArgs};
 
 /// Arguments of `align`.
 #[derive(Args)]
@@ -30,6 +30,8 @@ pub struct AlignArgs {
     /// Grid step of the correlation \[ms\].
     #[arg(long, default_value_t = 1.0, value_parser = finite_f64)]
     grid_ms: f64,
+    #[command(flatten)]
+    format: FormatArgs,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -43,16 +45,19 @@ pub fn run(a: AlignArgs) -> Result<()> {
     if !(a.grid_ms >= 0.01 && a.grid_ms <= 1000.0) {
         bail!("--grid-ms {}: must lie in [0.01, 1000] ms", a.grid_ms);
     }
-    let time = ColumnSpec::parse(&a.time)?;
-    let r = ColumnSpec::parse(&a.reference)?;
-    let d = ColumnSpec::parse(&a.delayed)?;
-    let log = read_log(
-        &a.file,
-        &time,
-        &[(r.clone(), si("-")), (d.clone(), si("-"))],
-        &[],
-        10,
-    )?;
+    let time = ColumnSpec::parse_as(&a.time, "--time", Dim::Time)?;
+    let r = ColumnSpec::parse_as(&a.reference, "--reference", Dim::Any)?;
+    // The delayed signal is of the reference's kind: a unit of its dimension.
+    let dim = r.unit.map_or(Dim::Any, |u| u.dim);
+    let d = ColumnSpec::parse_as(&a.delayed, "--delayed", dim)?;
+    let default = |c: &ColumnSpec, other: &ColumnSpec| match other.unit {
+        Some(u) if c.unit.is_none() => si(u.dim),
+        _ => si(Dim::Any),
+    };
+    let (ur, ud) = (default(&r, &d), default(&d, &r));
+    let mut log = read_log(&a.file, &time, &[(r.clone(), ur), (d.clone(), ud)], &[], 10, &a.format)?;
+    let gaps = log.gap_notes("the signals are interpolated across it; align a stretch without gaps");
+    log.notes.extend(gaps);
     warn_notes(&log);
     let (sr, sd) = (log.signal(&r.name)?, log.signal(&d.name)?);
     let delay = estimate_delay(&sr.t, &sr.x, &sd.t, &sd.x, a.max_lag_s, a.grid_ms / 1000.0)

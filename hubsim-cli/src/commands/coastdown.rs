@@ -10,6 +10,7 @@ use serde_json::json;
 use std::path::PathBuf;
 
 use super::{finite_f64, print_json};
+use crate::measured::FormatArgs;
 use crate::scenario_file::load_scenario;
 
 /// `hubsim coastdown …`
@@ -74,101 +75,160 @@ pub struct FitArgs {
     /// Correction: rolling-resistance temperature coefficient K0 [1/K].
     #[arg(long, default_value_t = hubsim_core::procedures::coastdown_log::K0_DEFAULT_PER_K, value_parser = finite_f64, allow_negative_numbers = true)]
     k0_per_k: f64,
+    #[command(flatten)]
+    format: FormatArgs,
     /// Machine-readable output on stdout.
     #[arg(long)]
     json: bool,
 }
 
-/// Reads an interval-time table.
+/// Reads an interval-time table: each row's reference speed and interval time must be
+/// physically possible ([`check_interval`]), named by line and column otherwise.
+///
+/// [`check_interval`]: hubsim_core::procedures::coastdown_fit::check_interval
 fn read_table(
     name: &str,
     text: &str,
+    fmt: &FormatArgs,
 ) -> Result<Vec<hubsim_core::procedures::coastdown_fit::IntervalTime>> {
-    use hubsim_core::procedures::coastdown_fit::IntervalTime;
-    let mut reader = crate::tire_file::csv_reader(text);
-    let headers = reader
-        .headers()
-        .map_err(|e| anyhow::anyhow!("{name}: cannot read the header: {e}"))?
-        .clone();
+    use hubsim_core::procedures::coastdown_fit::{check_interval, IntervalTime};
+    let table = crate::measured::parse_table(name, text, "reference_speed_kmh", fmt)?;
     let col = |n: &str| {
-        headers.iter().position(|h| h == n).ok_or_else(|| {
-            anyhow::anyhow!(
-                "{name}:1: missing column `{n}` (needs reference_speed_kmh,direction,dt_s)"
-            )
+        table.column(n).map_err(|e| {
+            anyhow::anyhow!("{e} (needs reference_speed_kmh,direction,dt_s)")
         })
     };
     let (iv, id, it) = (col("reference_speed_kmh")?, col("direction")?, col("dt_s")?);
     let mut times = Vec::new();
-    for rec in reader.records() {
-        let rec = rec.map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
-        let line = rec.position().map_or(0, |p| p.line());
-        let num = |i: usize, n: &str| -> Result<f64> {
-            let cell = rec.get(i).unwrap_or("");
-            cell.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    anyhow::anyhow!("{name}:{line}: column `{n}`: `{cell}` is not a finite number")
-                })
+    for (row, (line, _)) in table.rows.iter().enumerate() {
+        let num = |i: usize| -> Result<f64> {
+            match crate::measured::cell_value(table.cell(row, i), table.decimal) {
+                crate::measured::Cell::Value(v) => Ok(v),
+                _ => Err(table.junk(row, i)),
+            }
         };
-        let direction_b = match rec.get(id).unwrap_or("").to_ascii_lowercase().as_str() {
+        let direction_b = match table.cell(row, id).to_ascii_lowercase().as_str() {
             "a" => false,
             "b" => true,
             other => {
                 anyhow::bail!("{name}:{line}: column `direction`: `{other}` is neither a nor b")
             }
         };
+        let (v, dt) = (num(iv)?, num(it)?);
+        if let Err(reason) = check_interval(v, dt, DELTA_V_KMH) {
+            let column = if reason.starts_with("reference") {
+                "reference_speed_kmh"
+            } else {
+                "dt_s"
+            };
+            anyhow::bail!("{name}:{line}: column `{column}`: {reason}");
+        }
         times.push(IntervalTime {
-            reference_kmh: num(iv, "reference_speed_kmh")?,
+            reference_kmh: v,
             direction_b,
-            dt_s: num(it, "dt_s")?,
+            dt_s: dt,
         });
     }
     Ok(times)
 }
 
-/// Reads a raw log of runs and returns the interval times and the number of runs.
+/// Reads a raw log of runs and returns the interval times and the number of runs. A gap in a
+/// run (a step of more than ten median sample intervals) is warned about with its line: the
+/// interval times across it are not used, since the speed in between is not measured (the run
+/// is not split into two runs: each part would lack its pair in the other direction).
 fn read_runs(
     a: &FitArgs,
 ) -> Result<(
     Vec<hubsim_core::procedures::coastdown_fit::IntervalTime>,
     usize,
 )> {
-    use crate::measured::{read_log, si, warn_notes, ColumnSpec, ColumnsFile};
-    use hubsim_core::procedures::coastdown_log::{interval_times, CoastdownRun};
+    use crate::measured::{read_log, si, warn_notes, ColumnSpec, ColumnsFile, Dim};
+    use hubsim_core::procedures::coastdown_log::{interval_times, run_gaps};
     let file = match &a.columns {
         Some(p) => ColumnsFile::read(p)?,
         None => ColumnsFile::default(),
     };
-    let pick = |flag: &Option<String>, from: &Option<String>, option: &str| -> Result<String> {
-        flag.clone().or(from.clone()).ok_or_else(|| {
+    let pick = |flag: &Option<String>, from: &Option<String>, option: &str| -> Result<(String, String)> {
+        let label = match (flag, &a.columns) {
+            (None, Some(p)) => format!("`{option}` in {}", p.display()),
+            _ => format!("--{option}"),
+        };
+        flag.clone().or(from.clone()).map(|v| (v, label)).ok_or_else(|| {
             anyhow::anyhow!(
                 "{}: not an interval-time table (no `reference_speed_kmh` column); for a raw log give --{option} (or `{option}` in --columns)",
                 a.file.display()
             )
         })
     };
-    let time = ColumnSpec::parse(&pick(&a.time, &file.time, "time")?)?;
-    let speed = ColumnSpec::parse(&pick(&a.speed, &file.speed, "speed")?)?;
-    let run = pick(&a.run, &file.run, "run")?;
-    let direction = pick(&a.direction, &file.direction, "direction")?;
-    let log = read_log(
+    let (t, t_label) = pick(&a.time, &file.time, "time")?;
+    let time = ColumnSpec::parse_as(&t, &t_label, Dim::Time)?;
+    let (v, v_label) = pick(&a.speed, &file.speed, "speed")?;
+    let speed = ColumnSpec::parse_as(&v, &v_label, Dim::Speed)?;
+    let run = pick(&a.run, &file.run, "run")?.0;
+    let direction = pick(&a.direction, &file.direction, "direction")?.0;
+    let mut log = read_log(
         &a.file,
         &time,
-        &[(speed.clone(), si("m/s"))],
+        &[(speed.clone(), si(Dim::Speed))],
         &[run.clone(), direction.clone()],
         20,
+        &a.format,
     )?;
+    let runs = split_runs(&log, &speed.name, &direction)?;
+    let sig = log.signal(&speed.name)?;
+    let line_of = |ts: f64| {
+        sig.t
+            .binary_search_by(|p| p.total_cmp(&ts))
+            .map_or(0, |i| sig.line[i])
+    };
+    let mut gap_notes = Vec::new();
+    for r in &runs {
+        for k in run_gaps(&r.time_s) {
+            gap_notes.push(format!(
+                "line {}: run `{}` has a gap of {} s (from {} s to {} s), more than {}× its median sample interval: the interval times across it are not used (the speed between is not measured)",
+                line_of(r.time_s[k]),
+                r.label,
+                r.time_s[k] - r.time_s[k - 1],
+                r.time_s[k - 1],
+                r.time_s[k],
+                hubsim_core::procedures::coastdown_log::GAP_FACTOR
+            ));
+        }
+    }
+    log.notes.extend(gap_notes);
+    let refs = hubsim_core::procedures::coastdown::reference_speeds_kmh(a.top_kmh);
+    let times = interval_times(&runs, &refs, DELTA_V_KMH)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", log.source))?;
+    let left_out: Vec<String> = refs
+        .iter()
+        .filter(|v| !times.iter().any(|t| t.reference_kmh == **v))
+        .map(|v| format!("{v}"))
+        .collect();
+    if !left_out.is_empty() {
+        log.notes.push(format!(
+            "reference speed(s) {} km/h left out: not covered by every run",
+            left_out.join(", ")
+        ));
+    }
     warn_notes(&log);
-    let v = log.signal(&speed.name)?;
+    Ok((times, runs.len()))
+}
+
+/// The runs of a raw log: the samples of `speed` by the log's run column (text column 0), in
+/// the order the runs first appear, each with the direction (text column 1) of its first row.
+fn split_runs(
+    log: &crate::measured::Log,
+    speed: &str,
+    direction: &str,
+) -> Result<Vec<hubsim_core::procedures::coastdown_log::CoastdownRun>> {
+    use hubsim_core::procedures::coastdown_log::CoastdownRun;
+    let v = log.signal(speed)?;
     let runs_col = &log.text[0].1;
     let dirs_col = &log.text[1].1;
-    let mut labels: Vec<String> = runs_col.iter().map(|(_, r)| r.clone()).collect();
-    labels.dedup();
-    let mut seen = Vec::new();
-    for l in labels {
-        if !seen.contains(&l) {
-            seen.push(l);
+    let mut seen: Vec<String> = Vec::new();
+    for (_, l) in runs_col {
+        if !seen.contains(l) {
+            seen.push(l.clone());
         }
     }
     let mut runs = Vec::new();
@@ -212,10 +272,7 @@ fn read_runs(
             speed_mps: x,
         });
     }
-    let refs = hubsim_core::procedures::coastdown::reference_speeds_kmh(a.top_kmh);
-    let times = interval_times(&runs, &refs, DELTA_V_KMH)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", log.source))?;
-    Ok((times, runs.len()))
+    Ok(runs)
 }
 
 fn fit(a: FitArgs) -> Result<()> {
@@ -235,13 +292,14 @@ fn fit(a: FitArgs) -> Result<()> {
         anyhow::bail!("--top-kmh {}: must lie in [25, 300] km/h", a.top_kmh);
     }
     let name = a.file.display().to_string();
-    let text = crate::tire_file::read_text(&a.file)?;
+    let raw = crate::tire_file::read_text(&a.file)?;
+    let text = raw.strip_prefix('\u{feff}').unwrap_or(&raw);
     let is_table = text
         .lines()
         .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
         .is_some_and(|l| l.contains("reference_speed_kmh"));
     let (times, runs) = if is_table {
-        (read_table(&name, &text)?, None)
+        (read_table(&name, text, &a.format)?, None)
     } else {
         let (t, n) = read_runs(&a)?;
         (t, Some(n))

@@ -11,7 +11,9 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 
 use super::{finite_f64, print_json};
-use crate::measured::{read_log, si, specs, warn_notes, ColumnSpec, ColumnsFile, Log};
+use crate::measured::{
+    read_log, si, specs, warn_notes, ColumnSpec, ColumnsFile, Dim, FormatArgs, Log,
+};
 use crate::plot::{write_svg_with_points, LinePlot, Series};
 
 /// `identify` subcommands.
@@ -63,6 +65,8 @@ pub struct LogArgs {
     /// stamps are moved back by that much before anything is computed; repeatable.
     #[arg(long = "delay", value_name = "NAME=SECONDS")]
     pub delays: Vec<String>,
+    #[command(flatten)]
+    pub format: FormatArgs,
     /// Write plots into this directory.
     #[arg(long, default_value = "out/identify")]
     pub plots: PathBuf,
@@ -89,13 +93,18 @@ impl LogArgs {
             Some(p) => ColumnsFile::read(p)?,
             None => ColumnsFile::default(),
         };
-        let one = |flag: &Option<String>, from_file: &Option<String>, option: &str| {
+        let columns = self.columns.as_ref().map(|p| p.display().to_string());
+        let one = |flag: &Option<String>, from_file: &Option<String>, option: &str, dim: Dim| {
+            let label = match (flag, &columns) {
+                (None, Some(p)) => format!("`{}` in {p}", option.replace('-', "_")),
+                _ => format!("--{option}"),
+            };
             flag.as_ref()
                 .or(from_file.as_ref())
-                .map(|s| ColumnSpec::parse(s).with_context(|| format!("--{option} {s}")))
+                .map(|s| ColumnSpec::parse_as(s, &label, dim))
                 .transpose()
         };
-        let time = one(&self.time, &file.time, "time")?
+        let time = one(&self.time, &file.time, "time", Dim::Time)?
             .context("give the time column: --time NAME[:UNIT] (or `time` in --columns)")?;
         let wheel_values = if self.wheel_speed.is_empty() {
             file.wheel_speed.clone()
@@ -109,12 +118,12 @@ impl LogArgs {
         };
         Ok(Mapping {
             time,
-            speed: one(&self.speed, &file.speed, "speed")?,
-            wheels: specs("wheel-speed", &wheel_values)?,
-            torques: specs("torque", &torque_values)?,
-            force: one(&self.force, &file.force, "force")?,
-            normal_load: one(&self.normal_load, &file.normal_load, "normal-load")?,
-            temperature: one(&self.temperature, &file.temperature, "temperature")?,
+            speed: one(&self.speed, &file.speed, "speed", Dim::Speed)?,
+            wheels: specs("wheel-speed", &wheel_values, Dim::AngularSpeed)?,
+            torques: specs("torque", &torque_values, Dim::Torque)?,
+            force: one(&self.force, &file.force, "force", Dim::Force)?,
+            normal_load: one(&self.normal_load, &file.normal_load, "normal-load", Dim::Force)?,
+            temperature: one(&self.temperature, &file.temperature, "temperature", Dim::Temperature)?,
         })
     }
 }
@@ -123,21 +132,25 @@ impl LogArgs {
 fn read(a: &LogArgs, m: &Mapping, min_points: usize) -> Result<Log> {
     let mut numeric = Vec::new();
     if let Some(s) = &m.speed {
-        numeric.push((s.clone(), si("m/s")));
+        numeric.push((s.clone(), si(Dim::Speed)));
     }
     for w in &m.wheels {
-        numeric.push((w.clone(), si("rad/s")));
+        numeric.push((w.clone(), si(Dim::AngularSpeed)));
     }
     for t in &m.torques {
-        numeric.push((t.clone(), si("N·m")));
+        numeric.push((t.clone(), si(Dim::Torque)));
     }
     for c in [&m.force, &m.normal_load].into_iter().flatten() {
-        numeric.push((c.clone(), si("N")));
+        numeric.push((c.clone(), si(Dim::Force)));
     }
     if let Some(c) = &m.temperature {
-        numeric.push((c.clone(), si("K")));
+        numeric.push((c.clone(), si(Dim::Temperature)));
     }
-    let mut log = read_log(&a.file, &m.time, &numeric, &[], min_points)?;
+    let mut log = read_log(&a.file, &m.time, &numeric, &[], min_points, &a.format)?;
+    let gaps = log.gap_notes(
+        "derivatives, filters and interpolation run across it as if the signals were continuous; identify from a stretch without gaps",
+    );
+    log.notes.extend(gaps);
     for d in &a.delays {
         let (name, seconds) = d
             .split_once('=')

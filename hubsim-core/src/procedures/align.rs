@@ -73,11 +73,23 @@ pub fn estimate_delay(
     let (start, n) = common_grid(t_a, a, t_b, b, max_lag_s, grid_s)?;
     let da = deviations_on_grid(t_a, a, start, grid_s, n);
     let db = deviations_on_grid(t_b, b, start, grid_s, n);
+    for (which, t, x, d) in [("first", t_a, a, &da), ("second", t_b, b, &db)] {
+        check_varies(which, t, x, d, max_lag_s)?;
+    }
     let lags = (max_lag_s / grid_s).round() as isize;
     let values: Vec<f64> = (-lags..=lags)
         .map(|lag| normalised_correlation(&da, &db, lag))
         .collect();
     let (best, peak) = correlation_peak(&values, max_lag_s)?;
+    if best == 0 || best + 1 == values.len() {
+        return Err(align_error(
+            max_lag_s,
+            format!(
+                "the correlation is highest at the edge of the search ({:+} s): the delay is not inside ±{max_lag_s} s (widen the search, or the signals are not of one kind)",
+                (best as f64 - lags as f64) * grid_s
+            ),
+        ));
+    }
     let offset = parabola_offset(&values, best);
     Ok(Delay {
         delay_s: (best as f64 - lags as f64 + offset) * grid_s,
@@ -131,6 +143,25 @@ fn common_grid(
         )));
     }
     Ok((start, n))
+}
+
+/// An error unless the deviations `d` of signal `which` (`(t, x)`) from its mean vary more
+/// than rounding does (10⁻⁹ of its magnitude): a constant signal correlates equally at every
+/// lag, so no delay can be read from it.
+fn check_varies(which: &str, t: &[f64], x: &[f64], d: &[f64], max_lag_s: f64) -> Result<()> {
+    let rms = (d.iter().map(|v| v * v).sum::<f64>() / d.len().max(1) as f64).sqrt();
+    let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if rms.is_finite() && rms > 1e-9 * scale && rms > 0.0 {
+        return Ok(());
+    }
+    Err(align_error(
+        max_lag_s,
+        format!(
+            "the {which} signal does not vary over the time both cover ({} … {} s): no delay can be estimated from it",
+            t[0],
+            t[t.len() - 1]
+        ),
+    ))
 }
 
 /// `(t, x)` resampled by linear interpolation at `start + k·grid_s` for `k < n`, less its mean.
@@ -219,5 +250,26 @@ mod tests {
         let flat = vec![1.0; 100];
         assert!(estimate_delay(&t, &flat, &t, &flat, 5.0, 0.5).is_err());
         assert!(estimate_delay(&t[..5], &flat[..5], &t, &flat, 1.0, 0.5).is_err());
+        // A constant 0.1 leaves rounding residue after the mean is taken off; it correlated
+        // 1.0 at every lag and gave the largest lag as the delay.
+        let tenth = vec![0.1; 100];
+        let e = estimate_delay(&t, &tenth, &t, &tenth, 5.0, 0.5).unwrap_err();
+        assert!(e.to_string().contains("does not vary"), "{e}");
+        // One varying, one constant: still no delay.
+        let ramp: Vec<f64> = t.iter().map(|x| (0.3 * x).sin()).collect();
+        let e = estimate_delay(&t, &ramp, &t, &tenth, 5.0, 0.5).unwrap_err();
+        assert!(e.to_string().contains("second signal does not vary"), "{e}");
+    }
+
+    #[test]
+    fn a_peak_at_the_edge_of_the_search_is_no_delay() {
+        // b lags a by 3 s; searching ±1 s, the correlation of a slow sine, cos(0.2·(lag − 3 s)),
+        // rises all the way to the bound +1 s.
+        let f = |t: f64| (0.2 * t).sin();
+        let t: Vec<f64> = (0..3000).map(|k| f64::from(k) * 0.01).collect();
+        let a: Vec<f64> = t.iter().map(|&t| f(t)).collect();
+        let b: Vec<f64> = t.iter().map(|&t| f(t - 3.0)).collect();
+        let e = estimate_delay(&t, &a, &t, &b, 1.0, 0.01).unwrap_err();
+        assert!(e.to_string().contains("edge of the search"), "{e}");
     }
 }

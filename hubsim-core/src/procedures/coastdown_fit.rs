@@ -39,6 +39,80 @@ pub fn student_t_975(dof: usize) -> f64 {
 /// The regulation's limit of the precision p_j.
 pub const PRECISION_LIMIT: f64 = 0.030;
 
+/// The highest reference speed accepted [km/h]: above any road vehicle's top speed (the
+/// fastest production cars reach about 490 km/h).
+pub const MAX_REFERENCE_KMH: f64 = 500.0;
+
+/// The highest deceleration an interval time may imply [m/s²]: 2 g, twice what the best tires
+/// give under full braking, far beyond what the road load alone does to a coasting vehicle
+/// (about 2 m/s² for a car at 250 km/h).
+pub const MAX_DECELERATION_MPS2: f64 = 20.0;
+
+/// The lowest deceleration an interval time may imply [m/s²]: 0.05 % of g, a tenth of the
+/// rolling resistance of the best truck tires (about 0.004·g), so that no coasting vehicle on
+/// its tires goes below it.
+pub const MIN_DECELERATION_MPS2: f64 = 0.005;
+
+/// Checks one measured interval: the reference speed `v_kmh` in [Δv, 500] km/h (the interval
+/// runs from v + Δv down to v − Δv ≥ 0), and the interval time `dt_s` such that the mean
+/// deceleration `2Δv/Δt` lies in [[`MIN_DECELERATION_MPS2`], [`MAX_DECELERATION_MPS2`]].
+/// Returns the reason otherwise, naming the value and the range.
+///
+/// ```
+/// use hubsim_core::procedures::coastdown_fit::check_interval;
+///
+/// assert!(check_interval(130.0, 5.6, 5.0).is_ok());
+/// // 10 km/h in 1e-300 s.
+/// assert!(check_interval(130.0, 1e-300, 5.0).unwrap_err().contains("deceleration"));
+/// assert!(check_interval(1300.0, 5.6, 5.0).unwrap_err().contains("500"));
+/// ```
+pub fn check_interval(v_kmh: f64, dt_s: f64, delta_v_kmh: f64) -> std::result::Result<(), String> {
+    if !(v_kmh.is_finite() && (delta_v_kmh..=MAX_REFERENCE_KMH).contains(&v_kmh)) {
+        return Err(format!(
+            "reference speed {} km/h is outside [{delta_v_kmh}, {MAX_REFERENCE_KMH}] km/h (the interval runs from v + {delta_v_kmh} down to v − {delta_v_kmh} km/h ≥ 0; no road vehicle is faster than {MAX_REFERENCE_KMH} km/h)",
+            number(v_kmh)
+        ));
+    }
+    let dv_mps = 2.0 * delta_v_kmh / 3.6;
+    let (lo, hi) = (dv_mps / MAX_DECELERATION_MPS2, dv_mps / MIN_DECELERATION_MPS2);
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(format!(
+            "interval time {} s is not a positive number",
+            number(dt_s)
+        ));
+    }
+    if !(lo..=hi).contains(&dt_s) {
+        return Err(format!(
+            "interval time {} s is outside [{lo:.3}, {hi:.0}] s: {} km/h in that time is a deceleration of {} m/s², outside [{MIN_DECELERATION_MPS2}, {MAX_DECELERATION_MPS2}] m/s², which no coasting vehicle has",
+            number(dt_s),
+            2.0 * delta_v_kmh,
+            exponent_form(dv_mps / dt_s)
+        ));
+    }
+    Ok(())
+}
+
+/// `x` as a message shows it: plainly, or in exponent form when very large or small.
+fn number(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
+        exponent_form(x)
+    } else {
+        format!("{x}")
+    }
+}
+
+/// `x` to four significant digits in exponent form (`2.778e300`, `1e-6`).
+fn exponent_form(x: f64) -> String {
+    let e = format!("{x:.3e}");
+    let (mantissa, exponent) = e.split_once('e').unwrap_or((&e, "0"));
+    let mantissa = if mantissa.contains('.') {
+        mantissa.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        mantissa
+    };
+    format!("{mantissa}e{exponent}")
+}
+
 /// One measured interval time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntervalTime {
@@ -200,10 +274,9 @@ fn speed_result(
             b.len()
         )));
     }
-    if let Some(bad) = a.iter().chain(&b).find(|d| !(d.is_finite() && **d > 0.0)) {
-        return Err(fit_error(format!(
-            "at {v_kmh} km/h: interval time {bad} s is not a positive number"
-        )));
+    for &dt in a.iter().chain(&b) {
+        check_interval(v_kmh, dt, delta_v_kmh)
+            .map_err(|reason| fit_error(format!("at {v_kmh} km/h: {reason}")))?;
     }
     let pair: Vec<f64> = a
         .iter()

@@ -73,8 +73,67 @@ fn crossing_time_s(t: &[f64], v_kmh: &[f64], target_kmh: f64) -> Option<f64> {
     Some(f.coefficients[0] + f.coefficients[1] * target_kmh)
 }
 
+/// A gap in a run is a step between time stamps of more than this many times the run's median
+/// sample interval.
+pub const GAP_FACTOR: f64 = 10.0;
+
+/// The indices `k` of the samples that follow a gap in `time_s` (increasing): a step
+/// `t[k] − t[k−1]` longer than [`GAP_FACTOR`] times the median step.
+///
+/// ```
+/// use hubsim_core::procedures::coastdown_log::run_gaps;
+///
+/// let mut t: Vec<f64> = (0..50).map(|k| f64::from(k) * 0.1).collect();
+/// assert!(run_gaps(&t).is_empty());
+/// for x in &mut t[30..] {
+///     *x += 1e6;
+/// }
+/// assert_eq!(run_gaps(&t), vec![30]);
+/// ```
+pub fn run_gaps(time_s: &[f64]) -> Vec<usize> {
+    let mut steps: Vec<f64> = time_s.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let Some(&median) = steps.get(steps.len() / 2) else {
+        return Vec::new();
+    };
+    (1..time_s.len())
+        .filter(|&k| time_s[k] - time_s[k - 1] > GAP_FACTOR * median)
+        .collect()
+}
+
+/// The interval time of `run` at each reference speed (`None` where the run does not cover
+/// it), from the coasting part of the run (from its highest speed on). Both crossings of an
+/// interval must lie between the same two gaps ([`run_gaps`]): across a gap the speed is not
+/// measured, and a line through samples on both sides of it would put the time of the gap
+/// into the interval.
+fn run_interval_times(run: &CoastdownRun, reference_kmh: &[f64], delta_v_kmh: f64) -> Vec<Option<f64>> {
+    let top = run
+        .speed_mps
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |(k, _)| k);
+    let t = &run.time_s[top..];
+    let v: Vec<f64> = run.speed_mps[top..].iter().map(|v| v * 3.6).collect();
+    let mut bounds = vec![0];
+    bounds.extend(run_gaps(t));
+    bounds.push(t.len());
+    reference_kmh
+        .iter()
+        .map(|&vj| {
+            bounds.windows(2).find_map(|b| {
+                let (ts, vs) = (&t[b[0]..b[1]], &v[b[0]..b[1]]);
+                let hi = crossing_time_s(ts, vs, vj + delta_v_kmh)?;
+                let lo = crossing_time_s(ts, vs, vj - delta_v_kmh)?;
+                (lo > hi).then_some(lo - hi)
+            })
+        })
+        .collect()
+}
+
 /// Interval times of every run at the reference speeds `reference_kmh` (Δv = `delta_v_kmh`).
-/// A reference speed is used only if every run covers `v_j ± Δv`; at least three must remain.
+/// A reference speed is used only if every run covers `v_j ± Δv` (between two gaps, see
+/// [`run_gaps`]); at least three must remain.
 pub fn interval_times(
     runs: &[CoastdownRun],
     reference_kmh: &[f64],
@@ -90,36 +149,25 @@ pub fn interval_times(
     }
     let mut per_speed: Vec<Vec<IntervalTime>> = vec![Vec::new(); reference_kmh.len()];
     for run in runs {
-        let top = run
-            .speed_mps
-            .iter()
+        for (j, dt) in run_interval_times(run, reference_kmh, delta_v_kmh)
+            .into_iter()
             .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .map_or(0, |(k, _)| k);
-        let t = &run.time_s[top..];
-        let v: Vec<f64> = run.speed_mps[top..].iter().map(|v| v * 3.6).collect();
-        for (j, &vj) in reference_kmh.iter().enumerate() {
-            let hi = crossing_time_s(t, &v, vj + delta_v_kmh);
-            let lo = crossing_time_s(t, &v, vj - delta_v_kmh);
-            if let (Some(hi), Some(lo)) = (hi, lo) {
-                if lo > hi {
-                    per_speed[j].push(IntervalTime {
-                        reference_kmh: vj,
-                        direction_b: run.direction_b,
-                        dt_s: lo - hi,
-                    });
-                }
+        {
+            if let Some(dt_s) = dt {
+                per_speed[j].push(IntervalTime {
+                    reference_kmh: reference_kmh[j],
+                    direction_b: run.direction_b,
+                    dt_s,
+                });
             }
         }
     }
     let mut out = Vec::new();
-    for (j, rows) in per_speed.into_iter().enumerate() {
+    for rows in per_speed {
+        // A speed not every run covers is left out (the message below says so if too few
+        // remain; the caller can name the speeds left out).
         if rows.len() == runs.len() {
             out.extend(rows);
-        } else if !rows.is_empty() {
-            // Not every run covers this speed: it is left out (the message below says so if too
-            // few remain).
-            let _ = reference_kmh[j];
         }
     }
     let speeds = out.len() / runs.len();
