@@ -260,6 +260,7 @@ impl Sep {
     /// The cells of `line`, trimmed and unquoted.
     pub fn split(self, line: &str) -> Vec<&str> {
         match self {
+            Sep::Char(c) if line.contains('"') => split_quoted(line, c),
             Sep::Char(c) => line
                 .split(c)
                 .map(|c| c.trim().trim_matches('"').trim())
@@ -278,6 +279,26 @@ impl Sep {
             Sep::Blanks => "blanks",
         }
     }
+}
+
+/// `line` split at `sep` outside double quotes (`0,"1,5"` is two cells), each cell trimmed and
+/// unquoted.
+fn split_quoted(line: &str, sep: char) -> Vec<&str> {
+    let mut cells = Vec::new();
+    let (mut start, mut quoted) = (0, false);
+    for (i, ch) in line.char_indices() {
+        if ch == '"' {
+            quoted = !quoted;
+        } else if ch == sep && !quoted {
+            cells.push(&line[start..i]);
+            start = i + ch.len_utf8();
+        }
+    }
+    cells.push(&line[start..]);
+    cells
+        .into_iter()
+        .map(|c| c.trim().trim_matches('"').trim())
+        .collect()
 }
 
 impl FormatArgs {
@@ -399,10 +420,15 @@ impl Table<'_> {
     pub fn junk(&self, row: usize, col: usize) -> anyhow::Error {
         let cell = self.cell(row, col);
         let hint = match self.decimal {
-            '.' if cell.contains(',') => {
-                " (a decimal comma? then the separator must be `;` or tab, or give --delimiter and --decimal ,)"
+            '.' if cell.contains(',') && self.sep == Sep::Char(',') => {
+                " (a decimal comma? it cannot be told from the `,` separator: write the log with `;` or tab between the cells)"
             }
-            ',' if cell.contains('.') => " (the file's decimal mark is `,`; else give --decimal .)",
+            '.' if cell.contains(',') => {
+                " (a decimal comma? the first lines use a decimal point; give --decimal ,)"
+            }
+            ',' if cell.contains('.') => {
+                " (the file's decimal mark is `,` from its first lines; else give --decimal .)"
+            }
             _ => "",
         };
         anyhow!(
@@ -482,7 +508,7 @@ fn choose_separator(
     if let [one] = found {
         return Ok(*one);
     }
-    let consistent: Vec<Sep> = found
+    let mut consistent: Vec<Sep> = found
         .iter()
         .copied()
         .filter(|s| {
@@ -490,6 +516,10 @@ fn choose_separator(
             data.iter().take(5).all(|(_, l)| s.split(l).len() == n)
         })
         .collect();
+    // Blanks split wherever a tab does: a tab that fits is the separator.
+    if consistent.len() > 1 {
+        consistent.retain(|s| *s != Sep::Blanks);
+    }
     match consistent.as_slice() {
         [one] => Ok(*one),
         _ => bail!(
@@ -886,6 +916,7 @@ mod tests {
         assert_eq!(cell_value("inf", '.'), Cell::Junk);
         assert_eq!(cell_value("1e999", '.'), Cell::Junk);
         assert!(comma_decimal("-0,25") && !comma_decimal("1,2,3") && !comma_decimal("a,5"));
+        assert_eq!(split_quoted("0, \"1,5\" ,x", ','), vec!["0", "1,5", "x"]);
     }
 
     #[test]

@@ -60,6 +60,19 @@ pub fn run(a: AlignArgs) -> Result<()> {
     log.notes.extend(gaps);
     warn_notes(&log);
     let (sr, sd) = (log.signal(&r.name)?, log.signal(&d.name)?);
+    for s in [sr, sd] {
+        let (lo, hi) = s
+            .x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        if hi - lo <= 1e-9 * lo.abs().max(hi.abs()) {
+            bail!(
+                "{}: column `{}` does not vary (every sample is {lo}): it correlates equally at every lag, so no delay can be estimated from it",
+                log.source,
+                s.name
+            );
+        }
+    }
     let delay = estimate_delay(&sr.t, &sr.x, &sd.t, &sd.x, a.max_lag_s, a.grid_ms / 1000.0)
         .map_err(|e| anyhow::anyhow!("{}: {e}", log.source))?;
     let out = json!({

@@ -36,12 +36,27 @@ pub struct InfoArgs {
     json: bool,
 }
 
-/// A built-in cycle by name, or a CSV trace if `arg` names an existing file.
+/// A built-in cycle by name, or a CSV trace if `arg` names an existing file. Something that
+/// reads as a file name (ending in `.csv` or `.txt`, or with a path separator) but is not a
+/// file is an error saying so, not an unknown cycle name.
 pub fn load_cycle(arg: &str) -> Result<DriveCycle> {
     let path = Path::new(arg);
     if path.is_file() {
         let text = crate::tire_file::read_text(path)?;
         return Ok(DriveCycle::parse_csv(&text, arg)?);
+    }
+    let lower = arg.to_ascii_lowercase();
+    let looks_like_a_file = lower.ends_with(".csv")
+        || lower.ends_with(".txt")
+        || arg.contains('/')
+        || arg.contains('\\');
+    if looks_like_a_file {
+        if path.is_dir() {
+            anyhow::bail!("cycle file {arg}: is a directory, not a CSV file");
+        }
+        anyhow::bail!(
+            "cycle file {arg}: no such file (a built-in cycle is named without a path or `.csv`: see `hubsim cycle list`)"
+        );
     }
     Ok(builtin(arg)?)
 }

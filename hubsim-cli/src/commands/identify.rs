@@ -182,6 +182,70 @@ fn base(log: &Log, name: &str) -> Result<Vec<f64>> {
     Ok(log.signal(name)?.t.clone())
 }
 
+/// Physical ranges the estimates are checked against (a warning outside, not an error: the
+/// fit is what the data say, but they are unlikely to describe what was meant).
+///
+/// A car's or light truck's dynamic radius: 0.15 m (a 10-inch wheel with a low tire) to 0.6 m
+/// (a large SUV or light-truck tire).
+const RADIUS_RANGE_M: (f64, f64) = (0.15, 0.6);
+/// One wheel with its hub, brake disc and shaft share: 0.3 kg·m² (a small car's wheel) to
+/// 10 kg·m² (a heavy wheel with a hub motor or a stand's hub adapter).
+const INERTIA_RANGE_KGM2: (f64, f64) = (0.3, 10.0);
+/// Slip slope `(dFx/dκ)/Fz` of a tire on a dry surface: about 10–40 for car tires; 5–100 leaves
+/// room for snow and for racing tires.
+const SLIP_SLOPE_RANGE: (f64, f64) = (5.0, 100.0);
+/// A fit that explains less than this share of the variance is reported.
+const MIN_R_SQUARED: f64 = 0.5;
+
+/// Warnings for an estimate outside its physical range and for a fit that leaves most of the
+/// variance unexplained.
+struct Checks {
+    source: String,
+    warnings: Vec<String>,
+}
+
+impl Checks {
+    fn new(log: &Log) -> Checks {
+        Checks {
+            source: log.source.clone(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// `what` = `value` `unit` against `range`; `hint` says what an estimate outside means.
+    fn range(&mut self, what: &str, value: f64, unit: &str, range: (f64, f64), hint: &str) {
+        if !(range.0..=range.1).contains(&value) {
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            self.warnings.push(format!(
+                "{what} = {value:.4}{unit} is outside the physical range {}–{}{unit}: {hint}",
+                range.0, range.1
+            ));
+        }
+    }
+
+    /// The fit behind `what` explains `r_squared` of the variance.
+    fn explained(&mut self, what: &str, r_squared: f64) {
+        if !(r_squared >= MIN_R_SQUARED) {
+            self.warnings.push(format!(
+                "the fit of {what} explains {:.0} % of the variance of the data (R² = {r_squared:.3} < {MIN_R_SQUARED}): the model does not describe this record, so the estimate and its standard error mean little",
+                100.0 * r_squared.max(0.0)
+            ));
+        }
+    }
+
+    /// Prints the warnings on stderr and returns them for the JSON.
+    fn report(&self) -> &[String] {
+        for w in &self.warnings {
+            eprintln!("warning: {}: {w}", self.source);
+        }
+        &self.warnings
+    }
+}
+
 fn estimate_json(e: &Estimate, key: &str) -> serde_json::Value {
     json!({ key: e.value, "std_error": e.std_error, "points": e.points })
 }
@@ -367,6 +431,7 @@ fn radius(a: RadiusArgs) -> Result<()> {
     std::fs::create_dir_all(&a.log.plots)
         .with_context(|| format!("cannot create {}", a.log.plots.display()))?;
     let mut wheels = Vec::new();
+    let mut checks = Checks::new(&log);
     let (mut data, mut fits, mut residuals) = (Vec::new(), Vec::new(), Vec::new());
     for c in &m.wheels {
         let w = log.signal(&c.name)?.at(&t);
@@ -401,6 +466,13 @@ fn radius(a: RadiusArgs) -> Result<()> {
                 .map_err(|e| anyhow::anyhow!("{}: wheel `{}`: {e}", log.source, c.name))?,
             other => bail!("--method {other}: `sections`, `steady`, `coasting` or `distance`"),
         };
+        checks.range(
+            &format!("wheel `{}`: r", c.name),
+            est.value,
+            "m",
+            RADIUS_RANGE_M,
+            "check the units of --speed and --wheel-speed (m/s, km/h; rad/s, rpm) and that the wheel speed is this wheel's",
+        );
         let mut row = estimate_json(&est, "radius_m");
         row["wheel"] = json!(c.name);
         wheels.push(row);
@@ -433,6 +505,7 @@ fn radius(a: RadiusArgs) -> Result<()> {
         "wheels": wheels,
         "plots": files,
         "notes": log.notes,
+        "warnings": checks.report(),
     });
     if a.log.json {
         return print_json(&out);
@@ -462,6 +535,7 @@ fn inertia(a: InertiaArgs) -> Result<()> {
     std::fs::create_dir_all(&a.log.plots)
         .with_context(|| format!("cannot create {}", a.log.plots.display()))?;
     let mut wheels = Vec::new();
+    let mut checks = Checks::new(&log);
     let (mut data, mut fits) = (Vec::new(), Vec::new());
     for (wc, tc) in m.wheels.iter().zip(&m.torques) {
         let t = base(&log, &wc.name)?;
@@ -469,6 +543,14 @@ fn inertia(a: InertiaArgs) -> Result<()> {
         let tq = log.signal(&tc.name)?.at(&t);
         let (e, fit, alpha) = wheel_inertia(&t, &w, &tq, a.window)
             .map_err(|e| anyhow::anyhow!("{}: wheel `{}`: {e}", log.source, wc.name))?;
+        checks.range(
+            &format!("wheel `{}`: I", wc.name),
+            e.value,
+            "kg·m²",
+            INERTIA_RANGE_KGM2,
+            "the torque does not act on the wheel alone (on the road the tire's force takes most of it; identify the inertia on a stand or with the wheel lifted), or the torque or speed units are wrong",
+        );
+        checks.explained(&format!("wheel `{}`'s inertia", wc.name), fit.r_squared);
         let mut row = estimate_json(&e, "inertia_kgm2");
         row["wheel"] = json!(wc.name);
         row["drag_nm"] = json!(fit.coefficients[1]);
@@ -513,6 +595,7 @@ fn inertia(a: InertiaArgs) -> Result<()> {
         "three_percent_rule_kg": three_percent,
         "plots": [file],
         "notes": log.notes,
+        "warnings": checks.report(),
     });
     if a.log.json {
         return print_json(&out);
@@ -575,10 +658,25 @@ fn slip_slope(a: SlipSlopeArgs) -> Result<()> {
             points: vec![(lo, c[0] + c[1] * lo), (hi, c[0] + c[1] * hi)],
         }],
     )?;
+    let mut checks = Checks::new(&log);
+    checks.range(
+        "Cx",
+        e.value,
+        "",
+        SLIP_SLOPE_RANGE,
+        "check the force and load columns and units (N, kN) and --radius-m",
+    );
+    checks.explained("the slip slope", fit.r_squared);
     let mut row = estimate_json(&e, "slip_slope");
     row["wheel"] = json!(m.wheels[0].name);
     row["slip_offset"] = json!(c[0]);
-    let out = json!({ "file": log.source, "wheels": [row], "plots": [file], "notes": log.notes });
+    let out = json!({
+        "file": log.source,
+        "wheels": [row],
+        "plots": [file],
+        "notes": log.notes,
+        "warnings": checks.report(),
+    });
     if a.log.json {
         return print_json(&out);
     }
@@ -655,6 +753,24 @@ fn gps(a: GpsArgs) -> Result<()> {
             points: vec![(lo, c[0] + c[1] * lo), (hi, c[0] + c[1] * hi)],
         }],
     )?;
+    let mut checks = Checks::new(&log);
+    checks.range(
+        "r",
+        g.radius_m.value,
+        "m",
+        RADIUS_RANGE_M,
+        "check the units of --speed and --wheel-speed and that the wheels are the driven ones",
+    );
+    if let Some(fz) = a.driven_load_n {
+        checks.range(
+            "the slip slope C/Fz",
+            g.stiffness_n.value / fz,
+            "",
+            SLIP_SLOPE_RANGE,
+            "check --mass-kg, --driven-load-n and --road-load",
+        );
+    }
+    checks.explained("the GPS regression", g.fit.r_squared);
     let slip_slope = a.driven_load_n.map(|fz| {
         json!({
             "slip_slope": g.stiffness_n.value / fz,
@@ -671,6 +787,7 @@ fn gps(a: GpsArgs) -> Result<()> {
         "slip_slope": slip_slope,
         "plots": [file],
         "notes": log.notes,
+        "warnings": checks.report(),
     });
     if a.log.json {
         return print_json(&out);
@@ -754,8 +871,17 @@ fn tire_temp(a: TireTemperatureArgs) -> Result<()> {
             points: thin(model, 3000),
         }],
     )?;
+    let mut checks = Checks::new(&log);
+    checks.range(
+        "r0",
+        fit.radius_cold_m.value,
+        "m",
+        RADIUS_RANGE_M,
+        "check the units of --speed and --wheel-speed",
+    );
     let out = json!({
         "file": log.source,
+        "warnings": checks.report(),
         "time_constant_s": fit.time_constant_s,
         "radius_cold_m": fit.radius_cold_m.value,
         "radius_cold_std_error_m": fit.radius_cold_m.std_error,

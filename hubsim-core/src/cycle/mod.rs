@@ -80,8 +80,10 @@ impl DriveCycle {
     /// # Ok::<(), hubsim_core::Error>(())
     /// ```
     pub fn parse_csv(text: &str, name: &str) -> Result<DriveCycle> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut header = HeaderFacts::default();
         let mut columns: Option<Vec<String>> = None;
+        let mut header_line = 0;
         let mut samples = Samples::default();
         for (index, raw) in text.lines().enumerate() {
             let line_no = index + 1;
@@ -97,15 +99,20 @@ impl DriveCycle {
             }
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
             match &columns {
-                None => columns = Some(cells.iter().map(|c| c.to_ascii_lowercase()).collect()),
+                None => {
+                    columns = Some(cells.iter().map(|c| c.to_ascii_lowercase()).collect());
+                    header_line = line_no;
+                }
                 Some(cols) => samples.add_row(&Row {
                     file: name,
                     line: line_no,
+                    header_line,
                     columns: cols,
                     cells: &cells,
                 })?,
             }
         }
+        samples.check_duration(name)?;
         if samples.time_s.len() < 2 {
             return Err(cycle_error(
                 name,
@@ -345,6 +352,8 @@ impl HeaderFacts {
 struct Row<'a> {
     file: &'a str,
     line: usize,
+    /// The header row's line.
+    header_line: usize,
     columns: &'a [String],
     cells: &'a [&'a str],
 }
@@ -369,10 +378,18 @@ impl Row<'_> {
                 .map(|i| (i, 1.0 / 3.6))
                 .or(self.column("speed_mps").map(|i| (i, 1.0))),
         ) else {
+            let sep = match self.columns {
+                [one] if one.contains(';') => " (the separator is `,`; this header is `;`-separated)",
+                [one] if one.contains('\t') => " (the separator is `,`; this header is tab-separated)",
+                _ => "",
+            };
             return Err(cycle_error(
                 self.file,
-                self.line - 1,
-                "the header row needs `time_s` and `speed_kmh` (or `speed_mps`)",
+                self.header_line,
+                format!(
+                    "the header row needs `time_s` and `speed_kmh` (or `speed_mps`){sep}; it has: {}",
+                    self.columns.join(", ")
+                ),
             ));
         };
         Ok((i_t, i_v, v_scale))
@@ -393,6 +410,13 @@ impl Row<'_> {
     }
 }
 
+/// The highest speed a cycle may ask for [km/h]: above any road vehicle's top speed.
+pub const MAX_SPEED_KMH: f64 = 500.0;
+
+/// The longest cycle accepted \[s\]: 10⁶ s (11.6 days) — the longest regulation cycles last
+/// hours; a longer trace is a time column in the wrong unit (ms, µs) or a typo.
+pub const MAX_DURATION_S: f64 = 1e6;
+
 /// The samples read so far: time \[s\], speed [m/s], and grade \[rad\] and gear if the
 /// header row has those columns.
 #[derive(Default)]
@@ -401,9 +425,36 @@ struct Samples {
     speed_mps: Vec<f64>,
     grade_rad: Vec<f64>,
     gear: Vec<u8>,
+    /// The line of each sample.
+    line: Vec<usize>,
 }
 
 impl Samples {
+    /// An error if the samples span more than [`MAX_DURATION_S`], naming the duration and the
+    /// line of the first sample beyond it.
+    fn check_duration(&self, file: &str) -> Result<()> {
+        let (Some(&first), Some(&last)) = (self.time_s.first(), self.time_s.last()) else {
+            return Ok(());
+        };
+        if last - first <= MAX_DURATION_S {
+            return Ok(());
+        }
+        let k = self
+            .time_s
+            .iter()
+            .position(|&t| t - first > MAX_DURATION_S)
+            .unwrap_or(0);
+        Err(cycle_error(
+            file,
+            self.line[k],
+            format!(
+                "the cycle lasts {} s ({:.1} days; from {first} s to {last} s), longer than {MAX_DURATION_S} s: a time column in ms or a typo?",
+                last - first,
+                (last - first) / 86_400.0
+            ),
+        ))
+    }
+
     /// Adds one row: as many cells as columns, a speed ≥ 0, a time after the previous one, a
     /// grade in % (stored as the angle atan(grade/100)) and a whole gear 0…12.
     fn add_row(&mut self, row: &Row) -> Result<()> {
@@ -420,6 +471,13 @@ impl Samples {
         if v < 0.0 {
             return Err(row.error(format!("negative speed {}", row.cells[i_v])));
         }
+        if v * 3.6 > MAX_SPEED_KMH {
+            return Err(row.error(format!(
+                "speed {} ({:.1} km/h) is above {MAX_SPEED_KMH} km/h, faster than any road vehicle",
+                row.cells[i_v],
+                v * 3.6
+            )));
+        }
         if let Some(&last) = self.time_s.last() {
             if t <= last {
                 return Err(row.error(format!("time {t} s does not increase (previous {last} s)")));
@@ -427,6 +485,7 @@ impl Samples {
         }
         self.time_s.push(t);
         self.speed_mps.push(v);
+        self.line.push(row.line);
         if let Some(i) = row.column("grade_pct") {
             self.grade_rad.push((row.number(i)? / 100.0).atan());
         }
@@ -560,6 +619,10 @@ mod tests {
             ("time_s,speed_kmh\n0,0\n1,-3\n", "negative speed"),
             ("time_s,speed_kmh\n0,0\n", "at least two"),
             ("time_s,speed_kmh\n0,0\n1,2,3\n", "cells"),
+            ("time_s,speed_kmh\n0,0\n1e9,36\n", "lasts 1000000000 s"),
+            ("time_s,speed_kmh\n0,0\n1,501\n", "above 500 km/h"),
+            ("time_s,speed_mps\n0,0\n1,140\n", "504.0 km/h"),
+            ("time_s,speed_kmh\n0,0\n2,5\n1,5\n", "does not increase"),
         ] {
             let e = DriveCycle::parse_csv(text, "t.csv")
                 .unwrap_err()
@@ -569,6 +632,35 @@ mod tests {
                 "{text:?}: {e}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod file_tests {
+    use super::*;
+
+    #[test]
+    fn a_byte_order_mark_is_dropped() {
+        let c = DriveCycle::parse_csv("\u{feff}time_s,speed_kmh\n0,0\n10,36\n", "bom.csv")
+            .expect("parses");
+        assert_eq!(c.duration_s(), 10.0);
+    }
+
+    #[test]
+    fn errors_name_the_right_line() {
+        // The header is line 3 (a comment and a blank line before it), not the line before the
+        // first sample.
+        let e = DriveCycle::parse_csv("# trace\n\ntime,v\n\n0,0\n", "h.csv").unwrap_err();
+        assert!(e.to_string().starts_with("h.csv:3: the header row needs"), "{e}");
+        let e = DriveCycle::parse_csv("time_s;speed_kmh\n0;0\n", "s.csv").unwrap_err();
+        assert!(e.to_string().contains("`;`-separated"), "{e}");
+        // 1e9 s: the line of the first sample past 10⁶ s, and the duration.
+        let e = DriveCycle::parse_csv("time_s,speed_kmh\n0,0\n10,5\n1e9,0\n", "long.csv")
+            .unwrap_err();
+        assert!(
+            e.to_string().starts_with("long.csv:4: the cycle lasts 1000000000 s (11574.1 days"),
+            "{e}"
+        );
     }
 }
 

@@ -33,6 +33,21 @@ fn err(what: &str, reason: String) -> Error {
     }
 }
 
+/// An error unless the signals `(name, length)` of `what` are all as long as the first.
+fn check_lengths(what: &str, signals: &[(&str, usize)]) -> Result<()> {
+    let Some(&(first, n)) = signals.first() else {
+        return Ok(());
+    };
+    match signals.iter().find(|(_, len)| *len != n) {
+        Some((name, len)) => Err(Error::InvalidParameter {
+            field: what.into(),
+            value: *len as f64,
+            reason: format!("`{name}` has {len} samples and `{first}` {n}: the signals must be sampled together"),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// An estimate with its standard error.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Estimate {
@@ -207,6 +222,10 @@ pub fn radius_from_speeds(
     omega_radps: &[f64],
     select: &[bool],
 ) -> Result<(Estimate, LinearFit)> {
+    check_lengths(
+        "radius",
+        &[("v", v_mps.len()), ("ω", omega_radps.len()), ("selection", select.len())],
+    )?;
     let (w, v): (Vec<f64>, Vec<f64>) = (0..v_mps.len())
         .filter(|&k| select[k] && omega_radps[k].is_finite() && v_mps[k].is_finite())
         .map(|k| (omega_radps[k], v_mps[k]))
@@ -250,6 +269,10 @@ pub fn radius_from_speeds(
 /// # Ok::<(), hubsim_core::Error>(())
 /// ```
 pub fn radius_from_distance(t: &[f64], v_mps: &[f64], omega_radps: &[f64]) -> Result<Estimate> {
+    check_lengths(
+        "radius",
+        &[("t", t.len()), ("v", v_mps.len()), ("ω", omega_radps.len())],
+    )?;
     let n = t.len();
     if n < 100 {
         return Err(err(
@@ -315,6 +338,10 @@ pub fn wheel_inertia(
     torque_nm: &[f64],
     window: usize,
 ) -> Result<(Estimate, LinearFit, Vec<f64>)> {
+    check_lengths(
+        "inertia",
+        &[("t", t.len()), ("ω", omega_radps.len()), ("torque", torque_nm.len())],
+    )?;
     let alpha = smoothed_derivative(t, omega_radps, window);
     // The torque smoothed over the same window, so that both sides see the same filter.
     let n = torque_nm.len();
@@ -374,6 +401,15 @@ pub fn slip_slope_constant_speed(
     fx_n: &[f64],
     fz_n: &[f64],
 ) -> Result<(Estimate, LinearFit, Vec<f64>, Vec<f64>)> {
+    check_lengths(
+        "slip slope",
+        &[
+            ("v", v_mps.len()),
+            ("ω", omega_radps.len()),
+            ("Fx", fx_n.len()),
+            ("Fz", fz_n.len()),
+        ],
+    )?;
     let keep: Vec<usize> = (0..v_mps.len())
         .filter(|&k| {
             v_mps[k] > 3.0
@@ -469,6 +505,7 @@ pub fn gps_regression(
     a_min_mps2: f64,
     window: usize,
 ) -> Result<GpsRegression> {
+    check_gps_inputs(t, v_mps, n_rps, m_eff_kg, window)?;
     let samples = GpsSamples {
         a_mps2: smoothed_derivative(t, v_mps, window),
         n_rps: moving_average(n_rps, window),
@@ -520,6 +557,33 @@ pub fn gps_regression(
         x,
         y,
     })
+}
+
+/// The inputs of [`gps_regression`]: time, ground speed and wheel speed of one length, at least
+/// three windows of samples, a positive mass and a positive odd window.
+fn check_gps_inputs(t: &[f64], v_mps: &[f64], n_rps: &[f64], m_eff_kg: f64, window: usize) -> Result<()> {
+    check_lengths(
+        "gps regression",
+        &[("t", t.len()), ("v", v_mps.len()), ("n", n_rps.len())],
+    )?;
+    crate::error::check_positive("gps regression mass_kg", m_eff_kg)?;
+    if window == 0 || window % 2 == 0 {
+        return Err(err(
+            "gps regression",
+            format!("window {window}: an odd number of samples ≥ 1"),
+        ));
+    }
+    if t.len() < 3 * window.max(10) {
+        return Err(err(
+            "gps regression",
+            format!(
+                "{} samples; a window of {window} needs at least {}",
+                t.len(),
+                3 * window.max(10)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The signals of [`gps_regression`] smoothed over its window, with what turns a sample into
@@ -740,11 +804,27 @@ pub fn tire_temperature(
     r_m: &[f64],
     rise_k: Option<&[f64]>,
 ) -> Result<TireTemperatureFit> {
-    let idx: Vec<usize> = (0..t.len()).filter(|&k| r_m[k].is_finite()).collect();
+    check_lengths(
+        "tire temperature",
+        &[
+            ("t", t.len()),
+            ("v", v_mps.len()),
+            ("r", r_m.len()),
+            ("temperature rise", rise_k.map_or(t.len(), <[f64]>::len)),
+        ],
+    )?;
+    // With a measured rise, only the samples that have both a radius and a rise.
+    let idx: Vec<usize> = (0..t.len())
+        .filter(|&k| r_m[k].is_finite() && rise_k.map_or(true, |r| r[k].is_finite()))
+        .collect();
     if idx.len() < 20 {
         return Err(err(
             "tire temperature",
-            format!("{} radius estimates; at least 20 are needed", idx.len()),
+            format!(
+                "{} radius estimates{}; at least 20 are needed",
+                idx.len(),
+                if rise_k.is_some() { " with a temperature" } else { "" }
+            ),
         ));
     }
     let r: Vec<f64> = idx.iter().map(|&k| r_m[k]).collect();

@@ -17,6 +17,10 @@ pub struct LinearFit {
     pub residuals: Vec<f64>,
     /// RMS of the residuals.
     pub rms_residual: f64,
+    /// The share of the variance of `y` (about its mean) the fit explains, `1 − SSres/SStot`
+    /// (1 for a perfect fit; 0 or less when it explains nothing, as a fit through the origin
+    /// can be worse than the mean).
+    pub r_squared: f64,
 }
 
 /// Fits `y ≈ Σ_k c_k·x_k` for the regressor columns `columns` (each as long as `y`).
@@ -93,7 +97,17 @@ pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
         })
         .collect();
     let std_errors = (0..p).map(|j| covariance[j][j].sqrt()).collect();
+    let mean_y = y.iter().sum::<f64>() / n as f64;
+    let ss_tot: f64 = y.iter().map(|v| (v - mean_y).powi(2)).sum();
+    let r_squared = if ss_tot > 0.0 {
+        1.0 - ss / ss_tot
+    } else if ss == 0.0 {
+        1.0
+    } else {
+        0.0
+    };
     Ok(LinearFit {
+        r_squared,
         coefficients,
         std_errors,
         covariance,
