@@ -265,7 +265,10 @@ impl Sep {
                 .split(c)
                 .map(|c| c.trim().trim_matches('"').trim())
                 .collect(),
-            Sep::Blanks => line.split_whitespace().map(|c| c.trim_matches('"')).collect(),
+            Sep::Blanks => line
+                .split_whitespace()
+                .map(|c| c.trim_matches('"'))
+                .collect(),
         }
     }
 
@@ -451,7 +454,12 @@ fn is_content(line: &str) -> bool {
 /// `key`, then those that split the first five data lines into as many cells; the decimal mark
 /// from the numbers in the first 50 data lines (`,` only with another separator than `,`).
 /// Ambiguity is an error asking for `--delimiter` or `--decimal`.
-pub fn parse_table<'a>(source: &str, text: &'a str, key: &str, fmt: &FormatArgs) -> Result<Table<'a>> {
+pub fn parse_table<'a>(
+    source: &str,
+    text: &'a str,
+    key: &str,
+    fmt: &FormatArgs,
+) -> Result<Table<'a>> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let lines: Vec<(usize, &str)> = text
         .lines()
@@ -478,9 +486,10 @@ pub fn parse_table<'a>(source: &str, text: &'a str, key: &str, fmt: &FormatArgs)
         bail!(
             "{source}: no header line with the column `{key}` (looked for {} separated headers{})",
             seps.iter().map(|s| s.name()).collect::<Vec<_>>().join(", "),
-            lines
-                .first()
-                .map_or(String::new(), |(n, l)| format!("; line {n} is `{}`", l.chars().take(60).collect::<String>()))
+            lines.first().map_or(String::new(), |(n, l)| format!(
+                "; line {n} is `{}`",
+                l.chars().take(60).collect::<String>()
+            ))
         );
     };
     let data = &lines[hi + 1..];
@@ -489,7 +498,11 @@ pub fn parse_table<'a>(source: &str, text: &'a str, key: &str, fmt: &FormatArgs)
     Ok(Table {
         source: source.to_string(),
         header_line,
-        names: sep.split(lines[hi].1).iter().map(|c| c.to_string()).collect(),
+        names: sep
+            .split(lines[hi].1)
+            .iter()
+            .map(|c| c.to_string())
+            .collect(),
         rows: data.iter().map(|(n, l)| (*n, sep.split(l))).collect(),
         sep,
         decimal,
@@ -531,7 +544,12 @@ fn choose_separator(
 
 /// The decimal mark: given (and then not `,` with a `,` separator), or `.` with a `,`
 /// separator, or the one the numbers in the first 50 data lines use (`.` if none shows).
-fn choose_decimal(source: &str, sep: Sep, data: &[(usize, &str)], fmt: &FormatArgs) -> Result<char> {
+fn choose_decimal(
+    source: &str,
+    sep: Sep,
+    data: &[(usize, &str)],
+    fmt: &FormatArgs,
+) -> Result<char> {
     let given = fmt.decimal()?;
     if sep == Sep::Char(',') {
         if given == Some(',') {
@@ -669,11 +687,18 @@ fn median(mut x: Vec<f64>) -> f64 {
 
 /// Rows of a table with a valid time stamp: `(time [s], row index)`, in file order, with the
 /// notes on the rows left out. A row with more (non-empty) cells than the header is an error.
-fn timed_rows(table: &Table, it: usize, unit: Unit, notes: &mut Vec<String>) -> Result<Vec<(f64, usize)>> {
+fn timed_rows(
+    table: &Table,
+    it: usize,
+    unit: Unit,
+    notes: &mut Vec<String>,
+) -> Result<Vec<(f64, usize)>> {
     let mut rows = Vec::new();
     let mut skipped: Option<(usize, usize, String)> = None; // (count, first line, cell)
     for (ri, (line, cells)) in table.rows.iter().enumerate() {
-        if cells.len() > table.names.len() && cells[table.names.len()..].iter().any(|c| !c.is_empty()) {
+        if cells.len() > table.names.len()
+            && cells[table.names.len()..].iter().any(|c| !c.is_empty())
+        {
             let hint = if table.sep == Sep::Char(',') {
                 " (decimal commas need `;` or tab as the separator)"
             } else {
@@ -707,15 +732,25 @@ fn timed_rows(table: &Table, it: usize, unit: Unit, notes: &mut Vec<String>) -> 
 /// Puts `rows` in time order: a time that goes back by more than [`GAP_FACTOR`] median
 /// intervals is an error (two records in one file); a smaller step back is sorted, and of
 /// repeated time stamps the first row is kept, each with a note. Returns the median interval.
-fn order_rows(table: &Table, it: usize, rows: &mut Vec<(f64, usize)>, notes: &mut Vec<String>) -> Result<f64> {
+fn order_rows(
+    table: &Table,
+    it: usize,
+    rows: &mut Vec<(f64, usize)>,
+    notes: &mut Vec<String>,
+) -> Result<f64> {
     let dt = median(
         rows.windows(2)
             .map(|w| w[1].0 - w[0].0)
             .filter(|d| *d > 0.0)
             .collect(),
     );
-    let back: Vec<usize> = (1..rows.len()).filter(|&k| rows[k].0 < rows[k - 1].0).collect();
-    if let Some(&k) = back.iter().find(|&&k| rows[k - 1].0 - rows[k].0 > GAP_FACTOR * dt) {
+    let back: Vec<usize> = (1..rows.len())
+        .filter(|&k| rows[k].0 < rows[k - 1].0)
+        .collect();
+    if let Some(&k) = back
+        .iter()
+        .find(|&&k| rows[k - 1].0 - rows[k].0 > GAP_FACTOR * dt)
+    {
         bail!(
             "{}:{}: column `{}`: the time goes back from {} s (line {}) to {} s; time stamps must increase (two records in one file? split it)",
             table.source,
@@ -805,7 +840,10 @@ pub fn read_log(
         .iter()
         .map(|(c, _)| table.column(&c.name))
         .collect::<Result<_>>()?;
-    let text_idx: Vec<usize> = text.iter().map(|n| table.column(n)).collect::<Result<_>>()?;
+    let text_idx: Vec<usize> = text
+        .iter()
+        .map(|n| table.column(n))
+        .collect::<Result<_>>()?;
     let mut notes = Vec::new();
     let mut rows = timed_rows(&table, it, time.unit.unwrap_or(si(Dim::Time)), &mut notes)?;
     let median_dt_s = order_rows(&table, it, &mut rows, &mut notes)?;
@@ -922,8 +960,13 @@ mod tests {
     #[test]
     fn separator_and_decimal_are_detected() {
         let fmt = FormatArgs::default();
-        let t = parse_table("eu.csv", "\u{feff}time;speed\n0;1,5\n0,1;1,6\n", "time", &fmt)
-            .expect("table");
+        let t = parse_table(
+            "eu.csv",
+            "\u{feff}time;speed\n0;1,5\n0,1;1,6\n",
+            "time",
+            &fmt,
+        )
+        .expect("table");
         assert_eq!((t.sep, t.decimal, t.header_line), (Sep::Char(';'), ',', 1));
         let t = parse_table("b.csv", "# x\ntime speed\n0.0 1.5\n", "time", &fmt).expect("table");
         assert_eq!((t.sep, t.decimal, t.header_line), (Sep::Blanks, '.', 2));

@@ -121,3 +121,46 @@ fn unpaired_runs_and_bad_values_are_errors() {
         .to_string();
     assert!(e.contains("three"), "{e}");
 }
+
+#[test]
+fn physically_impossible_intervals_are_refused() {
+    use hubsim_core::procedures::coastdown_fit::check_interval;
+    let mk = |v: f64, b: bool, dt: f64| IntervalTime {
+        reference_kmh: v,
+        direction_b: b,
+        dt_s: dt,
+    };
+    // 10 km/h = 2.778 m/s: at most 20 m/s² gives Δt ≥ 0.1389 s, at least 0.005 m/s² Δt ≤ 555.6 s.
+    assert!(check_interval(50.0, 0.139, 5.0).is_ok());
+    assert!(check_interval(50.0, 0.138, 5.0).is_err());
+    assert!(check_interval(50.0, 555.0, 5.0).is_ok());
+    assert!(check_interval(50.0, 556.0, 5.0).is_err());
+    // Reference speeds in [Δv, 500] km/h.
+    assert!(check_interval(5.0, 10.0, 5.0).is_ok());
+    assert!(check_interval(4.0, 10.0, 5.0).is_err());
+    assert!(check_interval(500.0, 1.0, 5.0).is_ok());
+    assert!(check_interval(500.1, 1.0, 5.0).is_err());
+    // In the fit: 1e-300 s gave f0 = 4.1e303 N ± inf and "pass".
+    let mut times = Vec::new();
+    for v in [120.0, 90.0, 60.0] {
+        for b in [false, true] {
+            times.push(mk(v, b, if v == 120.0 && !b { 1e-300 } else { 10.0 }));
+        }
+    }
+    let e = fit_interval_times(&times, 1500.0, 5.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("at 120 km/h: interval time 1e-300 s is outside"),
+        "{e}"
+    );
+    times[0] = mk(-120.0, false, 10.0);
+    times[1] = mk(-120.0, true, 10.0);
+    let e = fit_interval_times(&times, 1500.0, 5.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("reference speed -120 km/h is outside [5, 500] km/h"),
+        "{e}"
+    );
+}

@@ -148,3 +148,55 @@ fn correction_to_reference_conditions_undoes_the_test_conditions() {
     eprintln!("corrected {c:?}: worst error {:.3} %", 100.0 * err);
     assert!(err < 0.01, "{err}");
 }
+
+#[test]
+fn a_gap_inside_a_run_is_not_bridged() {
+    // Six runs decelerating at a constant 0.5 m/s² from 140 km/h, 10 Hz: every interval of
+    // 10 km/h (2.778 m/s) takes 5.556 s. In run 2a the clock jumps by 10⁶ s at 100 km/h (in
+    // the middle of the 100 km/h interval); a line through samples on both sides of it made
+    // that interval 10⁶ s long.
+    let decel = 0.5;
+    let run = |label: &str, b: bool, gap_at_kmh: Option<f64>| {
+        let (mut t, mut v) = (Vec::new(), Vec::new());
+        for k in 0..2500 {
+            let ts = f64::from(k) * 0.1;
+            let vs = 140.0 / 3.6 - decel * ts;
+            if vs < 5.0 / 3.6 {
+                break;
+            }
+            let shift = gap_at_kmh.map_or(0.0, |g| if vs * 3.6 < g { 1e6 } else { 0.0 });
+            t.push(ts + shift);
+            v.push(vs);
+        }
+        CoastdownRun {
+            label: label.into(),
+            direction_b: b,
+            time_s: t,
+            speed_mps: v,
+        }
+    };
+    let mut runs = Vec::new();
+    for (label, b) in [
+        ("1a", false),
+        ("1b", true),
+        ("2a", false),
+        ("2b", true),
+        ("3a", false),
+        ("3b", true),
+    ] {
+        runs.push(run(label, b, (label == "2a").then_some(100.0)));
+    }
+    assert_eq!(
+        hubsim_core::procedures::coastdown_log::run_gaps(&runs[2].time_s).len(),
+        1
+    );
+    let times = interval_times(&runs, &reference_speeds_kmh(130.0), DELTA_V_KMH).expect("times");
+    let expected = 10.0 / 3.6 / decel;
+    for t in &times {
+        // (to 10 µs: the times after the gap carry 10⁶ s, which costs digits in the line fit)
+        assert!((t.dt_s - expected).abs() < 1e-5, "{t:?}");
+    }
+    // 100 km/h is measured by five runs only: left out; the other eleven speeds remain.
+    assert!(times.iter().all(|t| t.reference_kmh != 100.0));
+    assert_eq!(times.len(), 11 * 6);
+}

@@ -49,3 +49,42 @@ fn wltc_class3b_facts() {
         .to_string()
         .contains("wltc_class3b"));
 }
+
+#[test]
+fn user_traces_are_checked_line_by_line() {
+    use hubsim_core::cycle::DriveCycle;
+    // A BOM before the header (Excel's "CSV UTF-8") is not part of `time_s`.
+    let c = DriveCycle::parse_csv("\u{feff}time_s,speed_kmh\n0,0\n10,36\n20,0\n", "bom.csv")
+        .expect("parses");
+    // 0.5 · 10 m/s · 20 s.
+    assert!((c.distance_m() - 100.0).abs() < 1e-9);
+    for (text, expected) in [
+        // 10⁹ s is 31.7 years: refused with the duration (the limit is 10⁶ s, 11.6 days).
+        (
+            "time_s,speed_kmh\n0,0\n1e9,36\n",
+            "t.csv:3: the cycle lasts 1000000000 s",
+        ),
+        (
+            "time_s,speed_kmh\n0,0\n1,501\n",
+            "t.csv:3: speed 501 (501.0 km/h) is above 500 km/h",
+        ),
+        (
+            "time_s,speed_kmh\n0,0\n1,-1\n",
+            "t.csv:3: negative speed -1",
+        ),
+        (
+            "time_s,speed_kmh\n0,0\n1,nan\n",
+            "t.csv:3: column `speed_kmh`: `nan` is not a finite number",
+        ),
+        (
+            "time_s,speed_kmh\n0,0\n2,1\n1,1\n",
+            "t.csv:4: time 1 s does not increase (previous 2 s)",
+        ),
+        ("#\n#\ntime,speed\n0,0\n", "t.csv:3: the header row needs"),
+    ] {
+        let e = DriveCycle::parse_csv(text, "t.csv")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with(expected), "{text:?}: {e}");
+    }
+}

@@ -261,3 +261,79 @@ fn slip_slope_from_a_constant_speed_load_test() {
     assert!((cx.value - 34.0).abs() / 34.0 < 0.05, "{cx:?}");
     assert!((cx.value - 34.0).abs() < 2.0 * cx.std_error, "{cx:?}");
 }
+
+#[test]
+fn signals_of_different_lengths_are_errors_not_panics() {
+    use hubsim_core::procedures::identify::{
+        slip_slope_constant_speed, tire_temperature, wheel_inertia,
+    };
+    let t: Vec<f64> = (0..600).map(|k| f64::from(k) * 0.1).collect();
+    let v: Vec<f64> = t.iter().map(|t| 10.0 + (0.1 * t).sin()).collect();
+    let n: Vec<f64> = v
+        .iter()
+        .map(|v| v / (2.0 * std::f64::consts::PI * 0.3))
+        .collect();
+    // The GPS regression had no length checks: a wheel speed shorter than the time indexed out
+    // of bounds.
+    let e = gps_regression(&t, &v, &n[..300], 1500.0, |_| 0.0, |_| 1.0, 3.0, 0.2, 5)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`n` has 300 samples and `t` 600"), "{e}");
+    let e = gps_regression(&t, &v[..599], &n, 1500.0, |_| 0.0, |_| 1.0, 3.0, 0.2, 5)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`v` has 599 samples"), "{e}");
+    assert!(gps_regression(&t, &v, &n, 1500.0, |_| 0.0, |_| 1.0, 3.0, 0.2, 4).is_err());
+    assert!(gps_regression(&t, &v, &n, -1.0, |_| 0.0, |_| 1.0, 3.0, 0.2, 5).is_err());
+    assert!(gps_regression(
+        &t[..20],
+        &v[..20],
+        &n[..20],
+        1500.0,
+        |_| 0.0,
+        |_| 1.0,
+        3.0,
+        0.2,
+        5
+    )
+    .is_err());
+    assert!(wheel_inertia(&t, &v, &v[..10], 5).is_err());
+    assert!(slip_slope_constant_speed(&v, &v, 0.3, &v[..5], &v).is_err());
+    assert!(tire_temperature(&t, &v, &v[..100], None).is_err());
+    assert!(radius_from_speeds(&v, &v, &[true; 3]).is_err());
+}
+
+#[test]
+fn tire_temperature_uses_the_samples_with_a_measured_rise() {
+    use hubsim_core::procedures::identify::{first_order, tire_temperature};
+    // τ = 300 s, 0.8 K per m/s, r = 0.3062 m + 2e-5 m/K; the temperature is logged from 500 s on
+    // (NaN before). The rise's NaN reached the radius fit: "a value is not finite".
+    let t: Vec<f64> = (0..3600).map(f64::from).collect();
+    let v: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            if t < 100.0 {
+                0.0
+            } else if t < 2000.0 {
+                25.0
+            } else {
+                10.0
+            }
+        })
+        .collect();
+    let full: Vec<f64> = first_order(&t, &v, 300.0).iter().map(|g| 0.8 * g).collect();
+    let r: Vec<f64> = full.iter().map(|th| 0.3062 + 2e-5 * th).collect();
+    let rise: Vec<f64> = full
+        .iter()
+        .enumerate()
+        .map(|(k, x)| if k < 500 { f64::NAN } else { *x })
+        .collect();
+    let fit = tire_temperature(&t, &v, &r, Some(&rise)).expect("fit");
+    assert!(
+        (fit.time_constant_s - 300.0).abs() / 300.0 < 0.13,
+        "{fit:?}"
+    );
+    assert!((fit.radius_cold_m.value - 0.3062).abs() < 1e-9, "{fit:?}");
+    assert!((fit.radius_gain.value - 2e-5).abs() < 1e-11, "{fit:?}");
+    assert_eq!(fit.radius_cold_m.points, 3100);
+}

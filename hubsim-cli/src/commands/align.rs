@@ -55,16 +55,25 @@ pub fn run(a: AlignArgs) -> Result<()> {
         _ => si(Dim::Any),
     };
     let (ur, ud) = (default(&r, &d), default(&d, &r));
-    let mut log = read_log(&a.file, &time, &[(r.clone(), ur), (d.clone(), ud)], &[], 10, &a.format)?;
-    let gaps = log.gap_notes("the signals are interpolated across it; align a stretch without gaps");
+    let mut log = read_log(
+        &a.file,
+        &time,
+        &[(r.clone(), ur), (d.clone(), ud)],
+        &[],
+        10,
+        &a.format,
+    )?;
+    let gaps =
+        log.gap_notes("the signals are interpolated across it; align a stretch without gaps");
     log.notes.extend(gaps);
     warn_notes(&log);
     let (sr, sd) = (log.signal(&r.name)?, log.signal(&d.name)?);
     for s in [sr, sd] {
-        let (lo, hi) = s
-            .x
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        let (lo, hi) =
+            s.x.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(*v), h.max(*v))
+                });
         if hi - lo <= 1e-9 * lo.abs().max(hi.abs()) {
             bail!(
                 "{}: column `{}` does not vary (every sample is {lo}): it correlates equally at every lag, so no delay can be estimated from it",

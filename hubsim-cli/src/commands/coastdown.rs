@@ -94,9 +94,9 @@ fn read_table(
     use hubsim_core::procedures::coastdown_fit::{check_interval, IntervalTime};
     let table = crate::measured::parse_table(name, text, "reference_speed_kmh", fmt)?;
     let col = |n: &str| {
-        table.column(n).map_err(|e| {
-            anyhow::anyhow!("{e} (needs reference_speed_kmh,direction,dt_s)")
-        })
+        table
+            .column(n)
+            .map_err(|e| anyhow::anyhow!("{e} (needs reference_speed_kmh,direction,dt_s)"))
     };
     let (iv, id, it) = (col("reference_speed_kmh")?, col("direction")?, col("dt_s")?);
     let mut times = Vec::new();
@@ -148,7 +148,10 @@ fn read_runs(
         Some(p) => ColumnsFile::read(p)?,
         None => ColumnsFile::default(),
     };
-    let pick = |flag: &Option<String>, from: &Option<String>, option: &str| -> Result<(String, String)> {
+    let pick = |flag: &Option<String>,
+                from: &Option<String>,
+                option: &str|
+     -> Result<(String, String)> {
         let label = match (flag, &a.columns) {
             (None, Some(p)) => format!("`{option}` in {}", p.display()),
             _ => format!("--{option}"),

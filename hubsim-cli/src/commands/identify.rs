@@ -122,8 +122,18 @@ impl LogArgs {
             wheels: specs("wheel-speed", &wheel_values, Dim::AngularSpeed)?,
             torques: specs("torque", &torque_values, Dim::Torque)?,
             force: one(&self.force, &file.force, "force", Dim::Force)?,
-            normal_load: one(&self.normal_load, &file.normal_load, "normal-load", Dim::Force)?,
-            temperature: one(&self.temperature, &file.temperature, "temperature", Dim::Temperature)?,
+            normal_load: one(
+                &self.normal_load,
+                &file.normal_load,
+                "normal-load",
+                Dim::Force,
+            )?,
+            temperature: one(
+                &self.temperature,
+                &file.temperature,
+                "temperature",
+                Dim::Temperature,
+            )?,
         })
     }
 }

@@ -11,6 +11,7 @@ mod compare;
 mod cycle;
 mod errors;
 mod identify;
+mod logs;
 mod run;
 mod surface;
 mod tire;

@@ -379,8 +379,12 @@ impl Row<'_> {
                 .or(self.column("speed_mps").map(|i| (i, 1.0))),
         ) else {
             let sep = match self.columns {
-                [one] if one.contains(';') => " (the separator is `,`; this header is `;`-separated)",
-                [one] if one.contains('\t') => " (the separator is `,`; this header is tab-separated)",
+                [one] if one.contains(';') => {
+                    " (the separator is `,`; this header is `;`-separated)"
+                }
+                [one] if one.contains('\t') => {
+                    " (the separator is `,`; this header is tab-separated)"
+                }
                 _ => "",
             };
             return Err(cycle_error(
@@ -651,14 +655,18 @@ mod file_tests {
         // The header is line 3 (a comment and a blank line before it), not the line before the
         // first sample.
         let e = DriveCycle::parse_csv("# trace\n\ntime,v\n\n0,0\n", "h.csv").unwrap_err();
-        assert!(e.to_string().starts_with("h.csv:3: the header row needs"), "{e}");
+        assert!(
+            e.to_string().starts_with("h.csv:3: the header row needs"),
+            "{e}"
+        );
         let e = DriveCycle::parse_csv("time_s;speed_kmh\n0;0\n", "s.csv").unwrap_err();
         assert!(e.to_string().contains("`;`-separated"), "{e}");
         // 1e9 s: the line of the first sample past 10⁶ s, and the duration.
-        let e = DriveCycle::parse_csv("time_s,speed_kmh\n0,0\n10,5\n1e9,0\n", "long.csv")
-            .unwrap_err();
+        let e =
+            DriveCycle::parse_csv("time_s,speed_kmh\n0,0\n10,5\n1e9,0\n", "long.csv").unwrap_err();
         assert!(
-            e.to_string().starts_with("long.csv:4: the cycle lasts 1000000000 s (11574.1 days"),
+            e.to_string()
+                .starts_with("long.csv:4: the cycle lasts 1000000000 s (11574.1 days"),
             "{e}"
         );
     }

@@ -74,7 +74,10 @@ pub fn check_interval(v_kmh: f64, dt_s: f64, delta_v_kmh: f64) -> std::result::R
         ));
     }
     let dv_mps = 2.0 * delta_v_kmh / 3.6;
-    let (lo, hi) = (dv_mps / MAX_DECELERATION_MPS2, dv_mps / MIN_DECELERATION_MPS2);
+    let (lo, hi) = (
+        dv_mps / MAX_DECELERATION_MPS2,
+        dv_mps / MIN_DECELERATION_MPS2,
+    );
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(format!(
             "interval time {} s is not a positive number",

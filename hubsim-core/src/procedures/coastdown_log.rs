@@ -106,7 +106,11 @@ pub fn run_gaps(time_s: &[f64]) -> Vec<usize> {
 /// interval must lie between the same two gaps ([`run_gaps`]): across a gap the speed is not
 /// measured, and a line through samples on both sides of it would put the time of the gap
 /// into the interval.
-fn run_interval_times(run: &CoastdownRun, reference_kmh: &[f64], delta_v_kmh: f64) -> Vec<Option<f64>> {
+fn run_interval_times(
+    run: &CoastdownRun,
+    reference_kmh: &[f64],
+    delta_v_kmh: f64,
+) -> Vec<Option<f64>> {
     let top = run
         .speed_mps
         .iter()

@@ -224,7 +224,11 @@ pub fn radius_from_speeds(
 ) -> Result<(Estimate, LinearFit)> {
     check_lengths(
         "radius",
-        &[("v", v_mps.len()), ("ω", omega_radps.len()), ("selection", select.len())],
+        &[
+            ("v", v_mps.len()),
+            ("ω", omega_radps.len()),
+            ("selection", select.len()),
+        ],
     )?;
     let (w, v): (Vec<f64>, Vec<f64>) = (0..v_mps.len())
         .filter(|&k| select[k] && omega_radps[k].is_finite() && v_mps[k].is_finite())
@@ -340,7 +344,11 @@ pub fn wheel_inertia(
 ) -> Result<(Estimate, LinearFit, Vec<f64>)> {
     check_lengths(
         "inertia",
-        &[("t", t.len()), ("ω", omega_radps.len()), ("torque", torque_nm.len())],
+        &[
+            ("t", t.len()),
+            ("ω", omega_radps.len()),
+            ("torque", torque_nm.len()),
+        ],
     )?;
     let alpha = smoothed_derivative(t, omega_radps, window);
     // The torque smoothed over the same window, so that both sides see the same filter.
@@ -561,7 +569,13 @@ pub fn gps_regression(
 
 /// The inputs of [`gps_regression`]: time, ground speed and wheel speed of one length, at least
 /// three windows of samples, a positive mass and a positive odd window.
-fn check_gps_inputs(t: &[f64], v_mps: &[f64], n_rps: &[f64], m_eff_kg: f64, window: usize) -> Result<()> {
+fn check_gps_inputs(
+    t: &[f64],
+    v_mps: &[f64],
+    n_rps: &[f64],
+    m_eff_kg: f64,
+    window: usize,
+) -> Result<()> {
     check_lengths(
         "gps regression",
         &[("t", t.len()), ("v", v_mps.len()), ("n", n_rps.len())],
@@ -823,7 +837,11 @@ pub fn tire_temperature(
             format!(
                 "{} radius estimates{}; at least 20 are needed",
                 idx.len(),
-                if rise_k.is_some() { " with a temperature" } else { "" }
+                if rise_k.is_some() {
+                    " with a temperature"
+                } else {
+                    ""
+                }
             ),
         ));
     }
