@@ -239,7 +239,7 @@ impl Checks {
 
     /// The fit behind `what` explains `r_squared` of the variance.
     fn explained(&mut self, what: &str, r_squared: f64) {
-        if !(r_squared >= MIN_R_SQUARED) {
+        if r_squared.is_nan() || r_squared < MIN_R_SQUARED {
             self.warnings.push(format!(
                 "the fit of {what} explains {:.0} % of the variance of the data (R² = {r_squared:.3} < {MIN_R_SQUARED}): the model does not describe this record, so the estimate and its standard error mean little",
                 100.0 * r_squared.max(0.0)

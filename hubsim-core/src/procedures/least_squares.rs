@@ -97,23 +97,28 @@ pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
         })
         .collect();
     let std_errors = (0..p).map(|j| covariance[j][j].sqrt()).collect();
-    let mean_y = y.iter().sum::<f64>() / n as f64;
-    let ss_tot: f64 = y.iter().map(|v| (v - mean_y).powi(2)).sum();
-    let r_squared = if ss_tot > 0.0 {
-        1.0 - ss / ss_tot
-    } else if ss == 0.0 {
-        1.0
-    } else {
-        0.0
-    };
     Ok(LinearFit {
-        r_squared,
+        r_squared: r_squared(y, ss),
         coefficients,
         std_errors,
         covariance,
         rms_residual: (ss / n as f64).sqrt(),
         residuals,
     })
+}
+
+/// `1 − ss/SStot` with SStot the sum of squares of `y` about its mean (1 for an exact fit of
+/// a constant `y`, 0 for an inexact one).
+fn r_squared(y: &[f64], ss: f64) -> f64 {
+    let mean_y = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    let ss_tot: f64 = y.iter().map(|v| (v - mean_y).powi(2)).sum();
+    if ss_tot > 0.0 {
+        1.0 - ss / ss_tot
+    } else if ss == 0.0 {
+        1.0
+    } else {
+        0.0
+    }
 }
 
 /// [`fit`], then refitted without the points whose residual exceeds 3 robust standard
@@ -199,6 +204,22 @@ fn invert(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn r_squared_is_the_share_of_the_variance_explained() {
+        let x: Vec<f64> = (0..20).map(f64::from).collect();
+        let ones = vec![1.0; 20];
+        // y = 1 + 2x exactly: all of it.
+        let y: Vec<f64> = x.iter().map(|x| 1.0 + 2.0 * x).collect();
+        assert!((fit(&[&ones, &x], &y, "t").expect("fit").r_squared - 1.0).abs() < 1e-12);
+        // y = ±1 alternating, hardly related to x: R² = (Σ(x − x̄)·y)²/(Σ(x − x̄)²·Σy²)
+        // = (−10)²/(665·20) = 0.00752.
+        let y: Vec<f64> = (0..20)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let r2 = fit(&[&ones, &x], &y, "t").expect("fit").r_squared;
+        assert!((r2 - 100.0 / 13_300.0).abs() < 1e-12, "{r2}");
+    }
 
     #[test]
     fn recovers_a_line_and_its_standard_error() {
