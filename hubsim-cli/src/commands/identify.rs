@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use super::{finite_f64, print_json};
 use crate::measured::{
-    read_log, si, specs, warn_notes, ColumnSpec, ColumnsFile, Dim, FormatArgs, Log,
+    read_log, si, specs, warn_notes, ColumnSpec, ColumnsFile, Dim, FormatArgs, Log, GAP_FACTOR,
 };
 use crate::plot::{write_svg_with_points, LinePlot, Series};
 
@@ -834,15 +834,31 @@ fn tire_temp(a: TireTemperatureArgs) -> Result<()> {
     let r: Vec<f64> = (0..t.len())
         .map(|k| if mask[k] { v[k] / w[k] } else { f64::NAN })
         .collect();
+    let mut ambient_note = None;
     let rise: Option<Vec<f64>> = match &m.temperature {
         Some(c) => {
-            let temp = log.signal(&c.name)?.at(&t);
+            let signal = log.signal(&c.name)?;
+            let temp = signal.at(&t);
             let ambient = match a.ambient_c {
                 Some(c) => c + 273.15,
-                None => *temp
-                    .iter()
-                    .find(|x| x.is_finite())
-                    .context("the temperature column has no value")?,
+                None => {
+                    let k = temp
+                        .iter()
+                        .position(|x| x.is_finite())
+                        .context("the temperature column has no value")?;
+                    // The first temperature is the ambient only if the record starts cold,
+                    // with the temperature: later, the tire may be warm already.
+                    if t[k] - t[0] > GAP_FACTOR * log.median_dt_s {
+                        ambient_note = Some(format!(
+                            "`{}` starts at {} s (line {}), {} s after the record: the ambient is taken from that first sample, when the tire may be warm already; give --ambient-c",
+                            c.name,
+                            signal.t[0],
+                            signal.line[0],
+                            t[k] - t[0]
+                        ));
+                    }
+                    temp[k]
+                }
             };
             Some(temp.iter().map(|x| x - ambient).collect())
         }
@@ -882,6 +898,7 @@ fn tire_temp(a: TireTemperatureArgs) -> Result<()> {
         }],
     )?;
     let mut checks = Checks::new(&log);
+    checks.warnings.extend(ambient_note);
     checks.range(
         "r0",
         fit.radius_cold_m.value,
