@@ -612,9 +612,8 @@ fn tire_temperature_logged_over_part_of_the_record() {
     assert!((gain - 2e-5).abs() < 1e-7, "{gain}");
     let r0 = v["radius_cold_m"].as_f64().expect("r0");
     assert!((r0 - 0.3062).abs() < 1e-6, "{r0}");
-    // Without --ambient-c the first temperature (at 500 s, the tire 20·(1 − e^(−400/300)) ≈ 15 K
-    // above ambient after 400 s at 25 m/s) would
-    // be taken for the ambient: said so.
+    // Without --ambient-c the first temperature would be taken for the ambient, but at 500 s
+    // the tire is 20 K·(1 − e^(−400/300)) ≈ 15 K above it (400 s at 25 m/s): said so.
     let out = hubsim(&[
         "identify",
         "tire-temperature",
