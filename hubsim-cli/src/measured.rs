@@ -477,7 +477,13 @@ pub fn parse_table<'a>(
             .copied()
             .filter(|s| {
                 let cells = s.split(l);
-                cells.len() > 1 && cells.contains(&key)
+                // A line of prose above the header ("logger time base 10 ms") splits at blanks
+                // too: with blanks, the next line must have as many cells.
+                let next_fits = *s != Sep::Blanks
+                    || lines
+                        .get(i + 1)
+                        .map_or(true, |(_, next)| s.split(next).len() == cells.len());
+                cells.len() > 1 && cells.contains(&key) && next_fits
             })
             .collect();
         (!found.is_empty()).then_some((i, *n, found))
@@ -970,6 +976,10 @@ mod tests {
         assert_eq!((t.sep, t.decimal, t.header_line), (Sep::Char(';'), ',', 1));
         let t = parse_table("b.csv", "# x\ntime speed\n0.0 1.5\n", "time", &fmt).expect("table");
         assert_eq!((t.sep, t.decimal, t.header_line), (Sep::Blanks, '.', 2));
+        // A line of prose naming the time column is not the header.
+        let text = "logger time base 10 ms\ntime speed\n0.0 1.5\n";
+        let t = parse_table("p.csv", text, "time", &fmt).expect("table");
+        assert_eq!((t.header_line, t.names.len()), (2, 2));
         let e = parse_table("m.csv", "time;v\n0;1.5\n1;1,5\n", "time", &fmt)
             .unwrap_err()
             .to_string();
