@@ -176,7 +176,16 @@ fn read_runs(
         &[run.clone(), direction.clone()],
         20,
         &a.format,
-    )?;
+    )
+    .map_err(|e| {
+        if e.to_string().contains("the time goes back") {
+            anyhow::anyhow!(
+                "{e:#}; a raw coast-down log has its runs one after another on one clock (runs that each restart at 0 s are not read: add each run's start time)"
+            )
+        } else {
+            e
+        }
+    })?;
     let runs = split_runs(&log, &speed.name, &direction)?;
     let sig = log.signal(&speed.name)?;
     let line_of = |ts: f64| {

@@ -772,3 +772,35 @@ fn cycle_files_with_impossible_traces_are_refused_with_the_line() {
         assert!(e.contains(expected), "{text:?}: {e}");
     }
 }
+
+#[test]
+fn runs_that_each_restart_at_zero_are_refused_with_the_line() {
+    // Each run's clock restarted at 0 s: sorting by time interleaved the runs and dropped the
+    // rows of equal time stamps across runs.
+    let mut lines = raw_coastdown_log("restart-raw.csv");
+    let mut starts: Vec<(String, f64)> = Vec::new();
+    for l in lines.iter_mut() {
+        let cells: Vec<&str> = l.split(',').collect();
+        if cells.len() != 4 || !cells[0].starts_with(|c: char| c.is_ascii_digit()) {
+            continue;
+        }
+        let t: f64 = cells[0].parse().expect("t");
+        if !starts.iter().any(|(r, _)| r == cells[2]) {
+            starts.push((cells[2].to_string(), t));
+        }
+        let t0 = starts.iter().find(|(r, _)| r == cells[2]).expect("run").1;
+        *l = format!("{:.3},{},{},{}", t - t0, cells[1], cells[2], cells[3]);
+    }
+    let f = tmp("restart.csv");
+    std::fs::write(&f, lines.join("\n") + "\n").expect("write");
+    let out = fit_raw(&f);
+    let e = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(
+        e.starts_with("error: ")
+            && e.contains("column `time_s`: the time goes back from")
+            && e.contains("to 0 s")
+            && e.contains("runs that each restart at 0 s are not read"),
+        "{e}"
+    );
+}
