@@ -124,36 +124,46 @@ fn scratch(target: &str) -> PathBuf {
     dir
 }
 
-/// How a case ended.
-#[derive(Default)]
-struct Tally {
-    cases: u64,
-    accepted: u64,
-    refused: u64,
-}
-
-impl Tally {
-    fn report(&self, target: &str) {
-        eprintln!(
-            "fuzz: {target} {} cases, {} accepted, {} refused",
-            self.cases, self.accepted, self.refused
-        );
+/// Runs `cases()` cases of `target` in a scratch folder: each gets its own seeded random
+/// source, writes what it feeds into `input` (shown if the case fails) and says whether the
+/// input was accepted (`Ok(true)`), refused with an error (`Ok(false)`), or met a defect (`Err`:
+/// a non-finite output). A panic or a defect fails the target with the case's input and seed.
+/// Prints `fuzz: <target> <cases> cases, <accepted> accepted, <refused> refused` and the
+/// slowest case.
+fn fuzz(target: &str, mut case: impl FnMut(&mut Rng, &Path, &mut String) -> Result<bool, String>) {
+    let dir = scratch(target);
+    let (mut accepted, mut refused) = (0u64, 0u64);
+    let mut slowest = (0.0f64, 0u64, String::new());
+    let n = cases();
+    for k in 0..n {
+        let mut rng = Rng::new(seed(target, k));
+        let mut input = String::new();
+        let started = std::time::Instant::now();
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            case(&mut rng, &dir, &mut input)
+        }));
+        let fail = |what: String| {
+            panic!(
+                "fuzz {target} case {k} (seed {}): {what}\n--- input ---\n{input}",
+                seed(target, k)
+            )
+        };
+        match outcome {
+            Ok(Ok(true)) => accepted += 1,
+            Ok(Ok(false)) => refused += 1,
+            Ok(Err(e)) => fail(e),
+            Err(_) => fail("panicked".into()),
+        }
+        let took_s = started.elapsed().as_secs_f64();
+        if took_s > slowest.0 {
+            slowest = (took_s, k, input.lines().next().unwrap_or("").to_string());
+        }
     }
-}
-
-/// Runs `case` under `catch_unwind`: a panic fails the target with the input.
-fn guarded(target: &str, k: u64, input: &str, case: impl FnOnce() -> Result<(), String>) -> bool {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(case)) {
-        Ok(Ok(())) => true,
-        Ok(Err(e)) => panic!(
-            "fuzz {target} case {k} (seed {}): {e}\n--- input ---\n{input}",
-            seed(target, k)
-        ),
-        Err(_) => panic!(
-            "fuzz {target} case {k} (seed {}): panicked\n--- input ---\n{input}",
-            seed(target, k)
-        ),
-    }
+    eprintln!(
+        "fuzz: {target} {n} cases, {accepted} accepted, {refused} refused; slowest {:.3} s (case {}: {})",
+        slowest.0, slowest.1, slowest.2
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Loads, builds and (if it is short) runs a scenario given as a file and `--set` overrides;
@@ -344,40 +354,20 @@ fn example_scenarios() -> Vec<(String, String)> {
 
 #[test]
 fn fuzz_scenario_files() {
-    let target = "scenario-files";
-    let dir = scratch(target);
-    let short = dir.join("short.csv");
-    std::fs::write(&short, SHORT_CYCLE).unwrap();
     let examples = example_scenarios();
-    let mut tally = Tally::default();
-    for k in 0..cases() {
-        let mut rng = Rng::new(seed(target, k));
+    fuzz("scenario-files", |rng, dir, input| {
+        let short = dir.join("short.csv");
+        std::fs::write(&short, SHORT_CYCLE).unwrap();
         let (_, text) = rng.pick(&examples);
-        let mutated = mutate_scenario(&mut rng, text, &short);
+        *input = mutate_scenario(rng, text, &short);
         let path = dir.join("scenario.toml");
-        std::fs::write(&path, &mutated).unwrap();
-        let mut accepted = false;
-        guarded(target, k, &mutated, || {
-            accepted = scenario_case(Some(&path), &[])?;
-            Ok(())
-        });
-        tally.cases += 1;
-        if accepted {
-            tally.accepted += 1;
-        } else {
-            tally.refused += 1;
-        }
-    }
-    tally.report(target);
-    let _ = std::fs::remove_dir_all(&dir);
+        std::fs::write(&path, input.as_bytes()).unwrap();
+        scenario_case(Some(&path), &[])
+    });
 }
 
 #[test]
 fn fuzz_set_overrides() {
-    let target = "set-overrides";
-    let dir = scratch(target);
-    let short = dir.join("short.csv");
-    std::fs::write(&short, SHORT_CYCLE).unwrap();
     let default: toml::Value =
         toml::from_str(crate::scenario_file::DEFAULT_SCENARIO).expect("default parses");
     let mut keys = Vec::new();
@@ -407,10 +397,9 @@ fn fuzz_set_overrides() {
         ]
         .map(String::from),
     );
-    let mut tally = Tally::default();
-    for k in 0..cases() {
-        let mut rng = Rng::new(seed(target, k));
-        let mut sets = vec![format!("cycle={}", short.display())];
+    fuzz("set-overrides", |rng, dir, input| {
+        std::fs::write(dir.join("short.csv"), SHORT_CYCLE).unwrap();
+        let mut sets = vec![format!("cycle={}", dir.join("short.csv").display())];
         for _ in 0..1 + rng.below(3) {
             let key = rng.pick(&keys).clone();
             let value = match rng.below(9) {
@@ -430,21 +419,9 @@ fn fuzz_set_overrides() {
                 format!("{key}={value}")
             });
         }
-        let input = sets.join(" --set ");
-        let mut accepted = false;
-        guarded(target, k, &input, || {
-            accepted = scenario_case(None, &sets)?;
-            Ok(())
-        });
-        tally.cases += 1;
-        if accepted {
-            tally.accepted += 1;
-        } else {
-            tally.refused += 1;
-        }
-    }
-    tally.report(target);
-    let _ = std::fs::remove_dir_all(&dir);
+        *input = sets.join(" --set ");
+        scenario_case(None, &sets)
+    });
 }
 
 /// `text` with one to three of its numbers replaced, a line dropped, doubled or cut, or junk
@@ -542,8 +519,6 @@ fn tire_finite(tire: &hubsim_core::tire::Tire) -> Result<(), String> {
 
 #[test]
 fn fuzz_tire_files() {
-    let target = "tire-files";
-    let dir = scratch(target);
     let mut bases = Vec::new();
     for folder in ["examples/tires", "data/tir"] {
         for e in std::fs::read_dir(root().join(folder))
@@ -558,35 +533,22 @@ fn fuzz_tire_files() {
         }
     }
     bases.sort();
-    let mut tally = Tally::default();
-    for k in 0..cases() {
-        let mut rng = Rng::new(seed(target, k));
+    fuzz("tire-files", |rng, dir, input| {
         let (ext, text) = rng.pick(&bases);
-        let mutated = mutate_text(&mut rng, text);
+        *input = mutate_text(rng, text);
         let path = dir.join(format!("tire.{ext}"));
-        std::fs::write(&path, &mutated).unwrap();
+        std::fs::write(&path, input.as_bytes()).unwrap();
         // A table tire's TOML names its CSV beside it: keep the bundled one there.
         let _ = std::fs::copy(
             root().join("examples/tires/table-sedan.csv"),
             dir.join("table-sedan.csv"),
         );
-        let mut accepted = false;
-        guarded(target, k, &mutated, || {
-            if let Ok(loaded) = crate::tire_file::load_tire(&path) {
-                accepted = true;
-                tire_finite(&loaded.tire)?;
-            }
-            Ok(())
-        });
-        tally.cases += 1;
-        if accepted {
-            tally.accepted += 1;
-        } else {
-            tally.refused += 1;
-        }
-    }
-    tally.report(target);
-    let _ = std::fs::remove_dir_all(&dir);
+        let Ok(loaded) = crate::tire_file::load_tire(&path) else {
+            return Ok(false);
+        };
+        tire_finite(&loaded.tire)?;
+        Ok(true)
+    });
 }
 
 /// A made-up cycle CSV: a header of any kind, rows of increasing times now and then broken, any
@@ -642,46 +604,30 @@ fn made_up_cycle(rng: &mut Rng) -> String {
 
 #[test]
 fn fuzz_cycle_files() {
-    let target = "cycle-files";
-    let dir = scratch(target);
-    let mut tally = Tally::default();
-    for k in 0..cases() {
-        let mut rng = Rng::new(seed(target, k));
-        let text = made_up_cycle(&mut rng);
+    fuzz("cycle-files", |rng, dir, input| {
+        *input = made_up_cycle(rng);
         let path = dir.join("cycle.csv");
-        std::fs::write(&path, &text).unwrap();
-        let mut accepted = false;
-        guarded(target, k, &text, || {
-            let Ok(cycle) = crate::commands::cycle::load_cycle(&path.display().to_string()) else {
-                return Ok(());
-            };
-            accepted = true;
-            let (t0, d) = (cycle.start_s(), cycle.duration_s());
-            if !(t0.is_finite() && d.is_finite() && d >= 0.0) {
-                return Err(format!("start {t0} s, duration {d} s"));
-            }
-            for i in 0..=20 {
-                let t = t0 + d * f64::from(i) / 20.0;
-                let (v, a) = (cycle.speed_at(t), cycle.acceleration_at(t));
-                if !(v.is_finite() && a.is_finite() && v >= 0.0) {
-                    return Err(format!("at {t} s: speed {v} m/s, acceleration {a} m/s²"));
-                }
-            }
-            if d <= 10.0 {
-                let sets = vec![format!("cycle={}", path.display())];
-                scenario_case(None, &sets)?;
-            }
-            Ok(())
-        });
-        tally.cases += 1;
-        if accepted {
-            tally.accepted += 1;
-        } else {
-            tally.refused += 1;
+        std::fs::write(&path, input.as_bytes()).unwrap();
+        let Ok(cycle) = crate::commands::cycle::load_cycle(&path.display().to_string()) else {
+            return Ok(false);
+        };
+        let (t0, d) = (cycle.start_s(), cycle.duration_s());
+        if !(t0.is_finite() && d.is_finite() && d >= 0.0) {
+            return Err(format!("start {t0} s, duration {d} s"));
         }
-    }
-    tally.report(target);
-    let _ = std::fs::remove_dir_all(&dir);
+        for i in 0..=20 {
+            let t = t0 + d * f64::from(i) / 20.0;
+            let (v, a) = (cycle.speed_at(t), cycle.acceleration_at(t));
+            if !(v.is_finite() && a.is_finite() && v >= 0.0) {
+                return Err(format!("at {t} s: speed {v} m/s, acceleration {a} m/s²"));
+            }
+        }
+        if d <= 10.0 {
+            let sets = vec![format!("cycle={}", path.display())];
+            scenario_case(None, &sets)?;
+        }
+        Ok(true)
+    });
 }
 
 /// A made-up measured log: time, speed, wheel speeds, torque, force, load, temperature, run and
@@ -700,9 +646,11 @@ fn made_up_log(rng: &mut Rng) -> String {
     let mut t = 0.0;
     let v0 = rng.below(40) as f64;
     let constant = rng.chance(0.1);
+    // Gaps in a fifth of the logs, up to 20 s (align's work grows with the span on its grid).
+    let gaps = rng.chance(0.2);
     for k in 0..n {
-        t += if rng.chance(0.02) {
-            rng.below(1000) as f64
+        t += if gaps && rng.chance(0.02) {
+            rng.below(20) as f64
         } else {
             0.01
         };
@@ -810,6 +758,10 @@ fn log_commands(path: &str, plots: &str, rng: &mut Rng) -> Vec<Vec<String>> {
         "--normal-load".into(),
         "fz".into(),
     ]);
+    slip.extend([
+        "--radius-m".into(),
+        rng.pick(&["0.3", "0.29", "0", "-1", "nan"]).to_string(),
+    ]);
     out.push(slip);
     let mut gps = common(&["identify", "gps"]);
     gps.extend([
@@ -821,6 +773,10 @@ fn log_commands(path: &str, plots: &str, rng: &mut Rng) -> Vec<Vec<String>> {
         w.clone(),
         "--force".into(),
         "fx".into(),
+    ]);
+    gps.extend([
+        "--mass-kg".into(),
+        rng.pick(&["1450", "1200", "0", "-5", "1e308"]).to_string(),
     ]);
     out.push(gps);
     let mut temp = common(&["identify", "tire-temperature"]);
@@ -900,10 +856,30 @@ fn command_case(args: &[String]) -> Result<bool, String> {
     Ok(ok)
 }
 
-/// Where a JSON document holds null.
+/// Keys whose value is null by design when there is nothing to say (an `Option` in the
+/// command's output: no correction asked for, an interval table has no runs, no mass in
+/// running order given, one pair has no scatter, no driven-axle load given for the slip
+/// slope).
+const NULL_BY_DESIGN: &[&str] = &[
+    "corrected",
+    "slip_slope",
+    "runs",
+    "three_percent_rule_kg",
+    "sigma_s",
+    "precision",
+    "pairs_needed",
+    "more_pairs_needed",
+];
+
+/// Where a JSON document holds null (but for [`NULL_BY_DESIGN`]).
 fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
     match value {
-        serde_json::Value::Null => out.push(path.to_string()),
+        serde_json::Value::Null => {
+            let key = path.rsplit('.').next().unwrap_or("");
+            if !NULL_BY_DESIGN.contains(&key) {
+                out.push(path.to_string());
+            }
+        }
         serde_json::Value::Array(a) => {
             for (i, v) in a.iter().enumerate() {
                 null_paths(v, &format!("{path}[{i}]"), out);
@@ -920,32 +896,16 @@ fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
 
 #[test]
 fn fuzz_measured_logs() {
-    let target = "measured-logs";
-    let dir = scratch(target);
-    let plots = dir.join("plots").display().to_string();
-    let mut tally = Tally::default();
-    for k in 0..cases() {
-        let mut rng = Rng::new(seed(target, k));
-        let text = made_up_log(&mut rng);
+    fuzz("measured-logs", |rng, dir, input| {
+        let text = made_up_log(rng);
         let path = dir.join("log.csv");
         std::fs::write(&path, &text).unwrap();
-        let commands = log_commands(&path.display().to_string(), &plots, &mut rng);
+        let plots = dir.join("plots").display().to_string();
+        let commands = log_commands(&path.display().to_string(), &plots, rng);
         let args = rng.pick(&commands).clone();
-        let input = format!("{}\n{text}", args.join(" "));
-        let mut accepted = false;
-        guarded(target, k, &input, || {
-            accepted = command_case(&args)?;
-            Ok(())
-        });
-        tally.cases += 1;
-        if accepted {
-            tally.accepted += 1;
-        } else {
-            tally.refused += 1;
-        }
-    }
-    tally.report(target);
-    let _ = std::fs::remove_dir_all(&dir);
+        *input = format!("{}\n{text}", args.join(" "));
+        command_case(&args)
+    });
 }
 
 /// A made-up interval table for `coastdown fit`: reference speeds, directions and Δt, any of
@@ -983,14 +943,10 @@ fn made_up_intervals(rng: &mut Rng) -> String {
 
 #[test]
 fn fuzz_coastdown_intervals() {
-    let target = "coastdown-intervals";
-    let dir = scratch(target);
-    let mut tally = Tally::default();
-    for k in 0..cases() {
-        let mut rng = Rng::new(seed(target, k));
-        let text = made_up_intervals(&mut rng);
+    fuzz("coastdown-intervals", |rng, dir, input| {
+        *input = made_up_intervals(rng);
         let path = dir.join("intervals.csv");
-        std::fs::write(&path, &text).unwrap();
+        std::fs::write(&path, input.as_bytes()).unwrap();
         let mass = if rng.chance(0.1) {
             rng.number()
         } else {
@@ -1007,18 +963,6 @@ fn fuzz_coastdown_intervals() {
         ]
         .map(String::from)
         .to_vec();
-        let mut accepted = false;
-        guarded(target, k, &text, || {
-            accepted = command_case(&args)?;
-            Ok(())
-        });
-        tally.cases += 1;
-        if accepted {
-            tally.accepted += 1;
-        } else {
-            tally.refused += 1;
-        }
-    }
-    tally.report(target);
-    let _ = std::fs::remove_dir_all(&dir);
+        command_case(&args)
+    });
 }

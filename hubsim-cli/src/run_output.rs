@@ -96,9 +96,16 @@ pub fn check_output_size(
     let (limit, what) = match crate::output::free_bytes(probe) {
         Some(free) if (free as f64) < limit_gb * 1e9 => (
             free as f64,
-            format!("the {} free in {}", human_bytes(free as f64), probe.display()),
+            format!(
+                "the {} free in {}",
+                human_bytes(free as f64),
+                probe.display()
+            ),
         ),
-        _ => (limit_gb * 1e9, format!("the limit of {limit_gb} GB (--max-output-gb)")),
+        _ => (
+            limit_gb * 1e9,
+            format!("the limit of {limit_gb} GB (--max-output-gb)"),
+        ),
     };
     if bytes <= limit {
         return Ok(());

@@ -30,6 +30,15 @@ pub enum Error {
         reason: String,
     },
 
+    /// Measured data that a procedure cannot use, or a fit they do not determine.
+    #[error("{what}: {reason}")]
+    Data {
+        /// The procedure or estimate (`inertia`, `coast-down log`, `align`).
+        what: String,
+        /// What is wrong with the data.
+        reason: String,
+    },
+
     /// A problem in a TYDEX / MF-Tyre property file (`.tir`).
     #[error("{file}:{line}: {location}: {reason}")]
     Tir {

@@ -80,7 +80,7 @@ fn recovers_the_road_load_and_its_uncertainty() {
         "{:?}",
         fit.rows.iter().map(|r| r.precision).collect::<Vec<_>>()
     );
-    assert!(fit.rows.iter().all(|r| r.more_pairs_needed == 0));
+    assert!(fit.rows.iter().all(|r| r.more_pairs_needed == Some(0)));
 }
 
 #[test]
@@ -93,7 +93,7 @@ fn large_scatter_fails_the_precision_criterion_and_asks_for_more_pairs() {
         !failing.is_empty()
             && failing
                 .iter()
-                .all(|r| r.more_pairs_needed > 0 && r.precision > 0.030)
+                .all(|r| r.more_pairs_needed > Some(0) && r.precision > Some(0.030))
     );
 }
 

@@ -342,6 +342,11 @@ fn fit(a: FitArgs) -> Result<()> {
             None
         }
     };
+    if result.rows.iter().any(|r| r.precision.is_none()) {
+        eprintln!(
+            "warning: one pair at some reference speed: its scatter, and so its precision, cannot be measured; the regulation asks for at least three pairs"
+        );
+    }
     if a.json {
         return print_json(&json!({
             "file": name,
@@ -384,14 +389,14 @@ fn fit(a: FitArgs) -> Result<()> {
     );
     for r in &result.rows {
         println!(
-            "{:>10.0} {:>6} {:>10.3} {:>10.2} {:>10.4} {:>6} {:>12}",
+            "{:>10.0} {:>6} {:>10.3} {:>10.2} {:>10} {:>6} {:>12}",
             r.speed_kmh,
             r.pairs,
             r.dt_s,
             r.force_n,
-            r.precision,
+            r.precision.map_or("—".into(), |p| format!("{p:.4}")),
             if r.pass { "yes" } else { "no" },
-            r.more_pairs_needed
+            r.more_pairs_needed.map_or("≥ 2".into(), |k| k.to_string())
         );
     }
     Ok(())

@@ -233,7 +233,10 @@ fn a_run_too_big_for_its_output_is_refused_before_it_starts() {
         "{err}"
     );
     // At 10 ms 5.76 GB, at 20 ms 2.88 GB: 20 ms is the first of 1-2-5 steps within 4 GB.
-    assert!(err.contains("`--set run.output_interval_ms=20` would fit"), "{err}");
+    assert!(
+        err.contains("`--set run.output_interval_ms=20` would fit"),
+        "{err}"
+    );
     assert!(!out.exists(), "nothing written");
 }
 

@@ -187,9 +187,8 @@ fn run_jobs(jobs: &[Job], ctx: &Context) -> Result<Vec<Done>> {
                 .collect();
             for h in handles {
                 done.push(h.join().unwrap_or_else(|_| {
-                    Err(Error::InvalidParameter {
-                        field: "sensitivity".into(),
-                        value: f64::NAN,
+                    Err(Error::Data {
+                        what: "sensitivity".into(),
                         reason: "a run panicked".into(),
                     })
                 }));
@@ -211,9 +210,8 @@ fn perturbed(vehicle: &MountedVehicle) -> Result<[MountedVehicle; 3]> {
     let slip = vehicle.with_chassis_change(|c| {
         for t in c.tires.iter_mut() {
             let Tire::Linear(l) = t else {
-                return Err(Error::InvalidParameter {
+                return Err(Error::InvalidSetting {
                     field: "tires".into(),
-                    value: f64::NAN,
                     reason: "the slip sensitivity scales the slip slope of the linear tire model; give linear tires (e.g. linear-compact-car)".into(),
                 });
             };
@@ -308,9 +306,8 @@ pub fn sensitivity(
 
 /// The next job's result (every job gives one).
 fn next(done: &mut impl Iterator<Item = Done>) -> Result<Done> {
-    done.next().ok_or_else(|| Error::InvalidParameter {
-        field: "sensitivity".into(),
-        value: f64::NAN,
+    done.next().ok_or_else(|| Error::Data {
+        what: "sensitivity".into(),
         reason: "a run gave no result".into(),
     })
 }

@@ -164,9 +164,8 @@ pub fn stand_margins_at_step(
     dt_s: f64,
 ) -> Result<LoopMargin> {
     if !matches!(vehicle.ground(), Ground::Hub(_)) {
-        return Err(Error::InvalidParameter {
+        return Err(Error::InvalidSetting {
             field: "stand".into(),
-            value: f64::NAN,
             reason: "the loop margin is the hub stand's: mount the vehicle on it".into(),
         });
     }

@@ -682,9 +682,8 @@ impl MountedVehicle {
         change: impl FnOnce(&mut Chassis) -> crate::error::Result<()>,
     ) -> crate::error::Result<Self> {
         if !matches!(self.ground, Ground::Road) {
-            return Err(crate::Error::InvalidParameter {
+            return Err(crate::Error::InvalidSetting {
                 field: "stand".into(),
-                value: f64::NAN,
                 reason: "change the chassis on the road, then build the stand for it".into(),
             });
         }
@@ -700,9 +699,8 @@ impl MountedVehicle {
         match &mut self.ground {
             Ground::Roller(r) => r.set_set_load(load),
             Ground::Hub(h) => h.set_road_load(load),
-            Ground::Road => return Err(crate::Error::InvalidParameter {
+            Ground::Road => return Err(crate::Error::InvalidSetting {
                 field: "stand".into(),
-                value: f64::NAN,
                 reason:
                     "the road has no set coefficients: load setting is for the roller or hub stand"
                         .into(),

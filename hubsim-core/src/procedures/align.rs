@@ -98,11 +98,11 @@ pub fn estimate_delay(
     })
 }
 
-/// An error of [`estimate_delay`] (its value is the largest lag asked for).
-fn align_error(max_lag_s: f64, reason: String) -> Error {
-    Error::InvalidParameter {
-        field: "align".into(),
-        value: max_lag_s,
+/// An error of [`estimate_delay`] (`max_lag_s`, the largest lag asked for, is in the reason
+/// where it matters).
+fn align_error(_max_lag_s: f64, reason: String) -> Error {
+    Error::Data {
+        what: "align".into(),
         reason,
     }
 }

@@ -138,16 +138,19 @@ pub struct SpeedResult {
     pub dt_s: f64,
     /// Road-load force F_j \[N\].
     pub force_n: f64,
-    /// Standard deviation of the pair values \[s\].
-    pub sigma_s: f64,
-    /// Precision p_j [-].
-    pub precision: f64,
+    /// Standard deviation of the pair values \[s\] (`None` with one pair: no scatter to
+    /// measure).
+    pub sigma_s: Option<f64>,
+    /// Precision p_j [-] (`None` with one pair).
+    pub precision: Option<f64>,
     /// p_j ≤ 0.030 with at least three pairs.
     pub pass: bool,
-    /// Pairs that would be needed at this scatter (≥ 3).
-    pub pairs_needed: usize,
-    /// How many more pairs than measured that is (0 if enough).
-    pub more_pairs_needed: usize,
+    /// Pairs that would be needed at this scatter (≥ 3; `None` with one pair: the scatter is
+    /// not known, at least 3 are).
+    pub pairs_needed: Option<usize>,
+    /// How many more pairs than measured that is (0 if enough; `None` with one pair: at least
+    /// 2 more).
+    pub more_pairs_needed: Option<usize>,
     /// The fitted force at this speed minus F_j \[N\].
     pub fit_residual_n: f64,
 }
@@ -233,9 +236,8 @@ pub fn fit_interval_times(
 
 /// An error of [`fit_interval_times`].
 fn fit_error(reason: String) -> Error {
-    Error::InvalidParameter {
-        field: "coast-down".into(),
-        value: f64::NAN,
+    Error::Data {
+        what: "coast-down".into(),
         reason,
     }
 }
@@ -288,10 +290,12 @@ fn speed_result(
         .collect();
     let n = pair.len();
     let (mean, sigma) = mean_and_sigma(&pair);
-    let precision = precision_of(n, sigma, mean);
-    let pairs_needed = (3..=1000)
-        .find(|&k| precision_of(k, sigma, mean) <= PRECISION_LIMIT)
-        .unwrap_or(1000);
+    let precision = sigma.map(|s| precision_of(n, s, mean));
+    let pairs_needed = sigma.map(|s| {
+        (3..=1000)
+            .find(|&k| precision_of(k, s, mean) <= PRECISION_LIMIT)
+            .unwrap_or(1000)
+    });
     Ok(SpeedResult {
         speed_kmh: v_kmh,
         pairs: n,
@@ -299,23 +303,20 @@ fn speed_result(
         force_n: m_eff_kg * (2.0 * delta_v_kmh / 3.6) / mean,
         sigma_s: sigma,
         precision,
-        pass: n >= 3 && precision <= PRECISION_LIMIT,
+        pass: n >= 3 && precision.is_some_and(|p| p <= PRECISION_LIMIT),
         pairs_needed,
-        more_pairs_needed: pairs_needed.saturating_sub(n),
+        more_pairs_needed: pairs_needed.map(|k| k.saturating_sub(n)),
         fit_residual_n: 0.0,
     })
 }
 
-/// The mean of the pair values `Δt_j` and their standard deviation `σ_j` (infinite for one
+/// The mean of the pair values `Δt_j` and their standard deviation `σ_j` (`None` for one
 /// pair).
-fn mean_and_sigma(pair: &[f64]) -> (f64, f64) {
+fn mean_and_sigma(pair: &[f64]) -> (f64, Option<f64>) {
     let n = pair.len();
     let mean = pair.iter().sum::<f64>() / n as f64;
-    let sigma = if n > 1 {
-        (pair.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-    } else {
-        f64::INFINITY
-    };
+    let sigma = (n > 1)
+        .then(|| (pair.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
     (mean, sigma)
 }
 

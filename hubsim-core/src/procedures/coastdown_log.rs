@@ -143,9 +143,8 @@ pub fn interval_times(
     reference_kmh: &[f64],
     delta_v_kmh: f64,
 ) -> Result<Vec<IntervalTime>> {
-    let err = |reason: String| Error::InvalidParameter {
-        field: "coast-down log".into(),
-        value: f64::NAN,
+    let err = |reason: String| Error::Data {
+        what: "coast-down log".into(),
         reason,
     };
     if runs.is_empty() {

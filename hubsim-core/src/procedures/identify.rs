@@ -26,9 +26,8 @@ use crate::error::{Error, Result};
 use crate::procedures::least_squares::{self, LinearFit};
 
 fn err(what: &str, reason: String) -> Error {
-    Error::InvalidParameter {
-        field: what.into(),
-        value: f64::NAN,
+    Error::Data {
+        what: what.into(),
         reason,
     }
 }

@@ -31,9 +31,8 @@ pub struct LinearFit {
 pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
     let p = columns.len();
     let n = y.len();
-    let err = |reason: String| Error::InvalidParameter {
-        field: what.into(),
-        value: n as f64,
+    let err = |reason: String| Error::Data {
+        what: what.into(),
         reason,
     };
     if p == 0 || columns.iter().any(|c| c.len() != n) {
@@ -51,29 +50,8 @@ pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
     {
         return Err(err("a value is not finite".into()));
     }
-    // Scale the columns to unit RMS so that the normal equations are well conditioned.
-    let scale: Vec<f64> = columns
-        .iter()
-        .map(|c| {
-            let rms = (c.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-            if rms > 0.0 {
-                rms
-            } else {
-                1.0
-            }
-        })
-        .collect();
-    let mut a = vec![vec![0.0; p]; p];
-    let mut b = vec![0.0; p];
-    for i in 0..n {
-        for j in 0..p {
-            let xj = columns[j][i] / scale[j];
-            b[j] += xj * y[i];
-            for k in 0..p {
-                a[j][k] += xj * columns[k][i] / scale[k];
-            }
-        }
-    }
+    let scale = unit_rms_scales(columns);
+    let (a, b) = scaled_normal_equations(columns, y, &scale);
     let inv = invert(&a).ok_or_else(|| {
         err(
             "the data do not determine the coefficients (the regressors are not independent)"
@@ -96,7 +74,18 @@ pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
                 .collect()
         })
         .collect();
-    let std_errors = (0..p).map(|j| covariance[j][j].sqrt()).collect();
+    let std_errors: Vec<f64> = (0..p).map(|j| covariance[j][j].sqrt()).collect();
+    if !ss.is_finite()
+        || coefficients
+            .iter()
+            .chain(&std_errors)
+            .any(|v| !v.is_finite())
+    {
+        return Err(err(
+            "the data do not determine the coefficients: the fit overflows (values too large, or the regressors nearly dependent)"
+                .into(),
+        ));
+    }
     Ok(LinearFit {
         r_squared: r_squared(y, ss),
         coefficients,
@@ -105,6 +94,43 @@ pub fn fit(columns: &[&[f64]], y: &[f64], what: &str) -> Result<LinearFit> {
         rms_residual: (ss / n as f64).sqrt(),
         residuals,
     })
+}
+
+/// The scale of each column to unit RMS, so that the normal equations are well conditioned
+/// (1 for a column of zeros).
+fn unit_rms_scales(columns: &[&[f64]]) -> Vec<f64> {
+    columns
+        .iter()
+        .map(|c| {
+            let rms = (c.iter().map(|v| v * v).sum::<f64>() / c.len().max(1) as f64).sqrt();
+            if rms > 0.0 {
+                rms
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
+
+/// The normal equations `(XᵀX)·c = Xᵀy` of the columns divided by `scale`.
+fn scaled_normal_equations(
+    columns: &[&[f64]],
+    y: &[f64],
+    scale: &[f64],
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let p = columns.len();
+    let mut a = vec![vec![0.0; p]; p];
+    let mut b = vec![0.0; p];
+    for (i, yi) in y.iter().enumerate() {
+        for j in 0..p {
+            let xj = columns[j][i] / scale[j];
+            b[j] += xj * yi;
+            for k in 0..p {
+                a[j][k] += xj * columns[k][i] / scale[k];
+            }
+        }
+    }
+    (a, b)
 }
 
 /// `1 − ss/SStot` with SStot the sum of squares of `y` about its mean (1 for an exact fit of

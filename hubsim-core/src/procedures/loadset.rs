@@ -55,9 +55,8 @@ fn set_load(v: &MountedVehicle) -> Result<RoadLoad> {
     match &v.ground() {
         Ground::Roller(r) => Ok(r.set_load()),
         Ground::Hub(h) => Ok(h.controller().road_load()),
-        Ground::Road => Err(Error::InvalidParameter {
+        Ground::Road => Err(Error::InvalidSetting {
             field: "stand".into(),
-            value: f64::NAN,
             reason: "the road has no set coefficients: load setting is for the roller or hub stand"
                 .into(),
         }),

@@ -28,9 +28,8 @@ impl SurfaceSchedule {
         surface: Surface,
     ) -> crate::error::Result<()> {
         if t_s.is_some() == at_m.is_some() {
-            return Err(crate::Error::InvalidParameter {
+            return Err(crate::Error::InvalidSetting {
                 field: "surface_change".into(),
-                value: f64::NAN,
                 reason: "give exactly one of t_s and at_m".into(),
             });
         }

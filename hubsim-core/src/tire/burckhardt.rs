@@ -84,16 +84,14 @@ impl BurckhardtParams {
             (Some(set), None, None, None) => set.coefficients(),
             (None, Some(c1), Some(c2), Some(c3)) => (c1, c2, c3),
             (Some(_), ..) => {
-                return Err(Error::InvalidParameter {
+                return Err(Error::InvalidSetting {
                     field: "set".into(),
-                    value: f64::NAN,
                     reason: "give either `set` or all of c1, c2, c3, not both".into(),
                 })
             }
             _ => {
-                return Err(Error::InvalidParameter {
+                return Err(Error::InvalidSetting {
                     field: "c1, c2, c3".into(),
-                    value: f64::NAN,
                     reason: "all three are required when no `set` is given".into(),
                 })
             }

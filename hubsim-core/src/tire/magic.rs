@@ -94,16 +94,14 @@ impl MagicParams {
             (Some(set), None, None, None, None) => set.coefficients(),
             (None, Some(b), Some(c), Some(d), Some(e)) => (b, c, d, e),
             (Some(_), ..) => {
-                return Err(Error::InvalidParameter {
+                return Err(Error::InvalidSetting {
                     field: "set".into(),
-                    value: f64::NAN,
                     reason: "give either `set` or all of B, C, D, E, not both".into(),
                 })
             }
             _ => {
-                return Err(Error::InvalidParameter {
+                return Err(Error::InvalidSetting {
                     field: "B, C, D, E".into(),
-                    value: f64::NAN,
                     reason: "all four are required when no `set` is given".into(),
                 })
             }
