@@ -75,6 +75,7 @@ const fn r(
 pub const RANGES: &[ParameterRange] = &[
     // Top level.
     r("duration_s", "s", 1e-3, 1e5, "length of a timeline run"),
+    r("cycle_repeat", "-", 1.0, 10_000.0, "times the cycle is driven back to back (48 WLTCs: 24 h; at most 10⁶ s in all)"),
     r("initial_speed_kmh", "km/h", 0.0, 500.0, "speed at the start of a timeline run"),
     r("initial_gear", "-", 0.0, 12.0, "gear at the start of a timeline run (0 = neutral; at most the gearbox's number of gears)"),
     r("initial_clutch", "-", 0.0, 1.0, "clutch at the start of a timeline run (0 open, 1 closed)"),

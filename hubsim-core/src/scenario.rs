@@ -176,6 +176,9 @@ pub struct ScenarioParams {
     /// The drive cycle: a built-in name or a CSV file (default `wltc_class3b`).
     #[serde(default = "default_cycle")]
     pub cycle: String,
+    /// How many times the cycle is driven back to back (default 1; 48 WLTCs make 24 hours).
+    #[serde(default = "one_time")]
+    pub cycle_repeat: u32,
     /// The surface under each wheel (default `dry_asphalt`).
     #[serde(default)]
     pub surface: SurfaceChoice,
@@ -239,6 +242,10 @@ fn one() -> f64 {
     1.0
 }
 
+fn one_time() -> u32 {
+    1
+}
+
 impl ScenarioParams {
     /// Checks every number of the scenario against its range ([`crate::parameter_ranges`]),
     /// in every section, whatever the stand (a `[roller]` value out of range is refused on the
@@ -292,6 +299,7 @@ impl ScenarioParams {
             check("duration_s", d)?;
         }
         check("initial_speed_kmh", self.initial_speed_kmh)?;
+        check("cycle_repeat", f64::from(self.cycle_repeat))?;
         check("initial_clutch", self.initial_clutch)?;
         check("grade_pct", self.grade_pct)?;
         check("headwind_kmh", self.headwind_kmh)

@@ -404,7 +404,7 @@ fn set(t: &mut toml::Table, key: &str, value: f64) {
         }
         "powertrain.gearbox.ratios" => toml::Value::Array(vec![v; 6]),
         "load_offset[].offsets_n" => toml::Value::Array(vec![v; 4]),
-        "initial_gear" | "timeline[].gear" => toml::Value::Integer(value as i64),
+        "initial_gear" | "timeline[].gear" | "cycle_repeat" => toml::Value::Integer(value as i64),
         _ => v,
     };
     if last.starts_with("a_n") || last.starts_with("b_n") || last.starts_with("c_n") {
@@ -443,9 +443,20 @@ fn named(key: &str) -> String {
     }
 }
 
-/// Integer keys (gears): the values a u8 can hold.
+/// Integer keys (gears, a u8; the cycle's repetitions, a u32): the largest value their type
+/// holds.
+fn integer_max(r: &ParameterRange) -> Option<f64> {
+    if r.key.ends_with("gear") {
+        Some(255.0)
+    } else if r.key == "cycle_repeat" {
+        Some(f64::from(u32::MAX))
+    } else {
+        None
+    }
+}
+
 fn is_gear(r: &ParameterRange) -> bool {
-    r.key.ends_with("gear")
+    integer_max(r).is_some()
 }
 
 fn refused_outside(r: &ParameterRange, value: f64) {
@@ -481,9 +492,12 @@ fn the_base_scenario_validates() {
 #[test]
 fn every_range_refuses_its_edges_and_non_numbers_and_keeps_its_bounds() {
     for r in parameter_ranges::all() {
-        if is_gear(&r) {
+        if let Some(top) = integer_max(&r) {
             refused_outside(&r, r.max + 1.0);
-            refused_outside(&r, 255.0);
+            refused_outside(&r, top);
+            if r.min >= 1.0 {
+                refused_outside(&r, r.min - 1.0);
+            }
             not_refused_by_its_range(&r, r.min);
             continue;
         }
@@ -521,8 +535,8 @@ proptest! {
         above in any::<bool>(),
         exponent in -6.0f64..300.0,
     ) {
-        let value = if is_gear(&r) {
-            (r.max + 1.0 + (exponent.abs() % 200.0)).min(255.0).floor()
+        let value = if let Some(top) = integer_max(&r) {
+            (r.max + 1.0 + (exponent.abs() % 200.0)).min(top).floor()
         } else {
             let size = 10f64.powf(exponent).min(1e300);
             let delta = size.max((if above { r.max } else { r.min }).abs() * 1e-9).max(1e-12);

@@ -233,7 +233,9 @@ pub fn setup(
         Some(f) if f.is_file() => f.display().to_string(),
         _ => p.cycle.clone(),
     };
-    let cycle = super::cycle::load_cycle(&cycle_arg)?;
+    let cycle = super::cycle::load_cycle(&cycle_arg)?
+        .repeated(p.cycle_repeat)
+        .map_err(|e| locate(e, scenario, path))?;
     if let Some(w) = p
         .check_cycle_gears(&cycle)
         .map_err(|e| locate(e, scenario, path))?

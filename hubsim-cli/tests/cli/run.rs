@@ -245,3 +245,48 @@ fn every_example_scenario_runs() {
     let f = v["natural_frequency_hz"].as_f64().expect("frequency");
     assert!((5.0..=10.0).contains(&f), "{f}");
 }
+
+#[test]
+fn cycle_repeat_drives_the_cycle_back_to_back() {
+    // 0 → 36 km/h in 10 s and back to rest in 10 s: 50 m + 50 m a copy (trapezoidal).
+    let cycle = tmp("repeat-cycle.csv");
+    std::fs::write(&cycle, "time_s,speed_kmh\n0,0\n10,36\n20,0\n").unwrap();
+    let dir = tmp("repeat");
+    let set_cycle = format!("cycle={}", cycle.display());
+    let out = hubsim(&[
+        "run",
+        "--set",
+        &set_cycle,
+        "--set",
+        "cycle_repeat=3",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json_of(&out);
+    assert_eq!(v["duration_s"].as_f64().map(f64::round), Some(60.0));
+    assert!(
+        (v["cycle_distance_m"].as_f64().unwrap() - 300.0).abs() < 1e-9,
+        "{v}"
+    );
+    assert!(
+        v["cycle"].as_str().unwrap().ends_with("×3"),
+        "{}",
+        v["cycle"]
+    );
+    // 60 s every 100 ms: 600 rows and the header.
+    let rows = std::fs::read_to_string(dir.join("timeseries.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 601);
+    // A cycle that ends at another speed than it starts cannot be repeated.
+    std::fs::write(&cycle, "time_s,speed_kmh\n0,0\n10,36\n").unwrap();
+    let e = bad_input(&["run", "--set", &set_cycle, "--set", "cycle_repeat=2"]);
+    assert!(
+        e.contains("ends at 36.00 km/h but starts at 0.00 km/h"),
+        "{e}"
+    );
+    let e = bad_input(&["run", "--set", "cycle_repeat=1000"]);
+    assert!(e.contains("1000 × 1800 s is longer than 1000000 s"), "{e}");
+}
