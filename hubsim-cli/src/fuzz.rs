@@ -378,6 +378,7 @@ fn fuzz_set_overrides() {
             "initial_clutch",
             "initial_gear",
             "duration_s",
+            "cycle_repeat",
             "stand",
             "grade_pct",
             "headwind_kmh",
