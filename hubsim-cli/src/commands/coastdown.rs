@@ -441,7 +441,6 @@ fn write_log(
     surfaces: &hubsim_core::surface::CornerSurfaces,
     a: &SimulateArgs,
 ) -> Result<()> {
-    use anyhow::Context;
     use hubsim_core::procedures::coastdown::coastdown_trace;
     if !(1..=20).contains(&a.pairs) {
         anyhow::bail!("--pairs {}: 1 to 20", a.pairs);
@@ -475,10 +474,7 @@ fn write_log(
             t0 += trace.last().map_or(0.0, |p| p.0) + 60.0;
         }
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    std::fs::write(path, out).with_context(|| format!("cannot write {}", path.display()))
+    crate::output::write_atomic(path, out.as_bytes())
 }
 
 /// Runs `hubsim coastdown …`.

@@ -426,17 +426,13 @@ fn curve(a: CurveArgs) -> Result<()> {
         });
     }
     if ext == "csv" {
-        if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)?;
-        }
-        let mut w = csv::Writer::from_path(&a.out)?;
-        w.write_record(["fz_n", "slip", "fx_n"])?;
+        let mut text = String::from("fz_n,slip,fx_n\n");
         for (fz, s) in a.fz.iter().zip(&series) {
             for (k, fx) in &s.points {
-                w.write_record([fz.to_string(), k.to_string(), fx.to_string()])?;
+                text.push_str(&format!("{fz},{k},{fx}\n"));
             }
         }
-        w.flush()?;
+        crate::output::write_atomic(&a.out, text.as_bytes())?;
     } else {
         let title = format!("{} on {surface} (μ_n = {mu})", loaded.name);
         write_svg(
