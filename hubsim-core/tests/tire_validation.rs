@@ -58,7 +58,7 @@ fn build(text: &str, name: &str) -> Result<MfTire, String> {
 /// Each is now refused at the key's own line, naming the key, the value and the range.
 #[test]
 fn issue_12_reproducers_are_refused_naming_key_value_and_range() {
-    let cases: [(&str, &str, &str, &str); 12] = [
+    let cases: [(&str, &str, &str, &str); 14] = [
         ("[VERTICAL] FNOMIN", "1e-320", "1e-320", "[100, 1e6] N"),
         (
             "[LONGITUDINAL_COEFFICIENTS] PDX1",
@@ -106,6 +106,9 @@ fn issue_12_reproducers_are_refused_naming_key_value_and_range() {
         ("[SCALING_COEFFICIENTS] LKX", "-1", "-1", "must be > 0"),
         ("[VERTICAL] FNOMIN", "0", "0", "[100, 1e6] N"),
         ("[DIMENSION] UNLOADED_RADIUS", "310", "310", "[0.05, 3] m"),
+        // A rolling-resistance moment of 1e308·Fz·R0 stopped a run at t = 0 as a divergence.
+        ("[ROLLING_COEFFICIENTS] QSY1", "1e308", "1e308", "[0, 0.1]"),
+        ("[ROLLING_COEFFICIENTS] QSY1", "-0.01", "-0.01", "[0, 0.1]"),
     ];
     let mut checked = 0;
     for name in FILES {

@@ -472,7 +472,39 @@ impl MfTire {
         ];
         b.extend(self.range_bounds());
         b.extend(self.operating_bounds());
+        b.extend(self.rolling_bounds());
         b
+    }
+
+    /// The rolling-resistance coefficients `QSY1`…`QSY8` (4.E70): the moment stays a small share
+    /// of `Fz·R0` (published tires: QSY1 0.005–0.02, |QSY2| < 0.1, QSY3 and QSY4 below 0.01,
+    /// QSY7 0.85–1, QSY8 about −0.4).
+    fn rolling_bounds(&self) -> Vec<Bound> {
+        let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
+        let q = &self.qsy.qsy;
+        let limits: [(&'static str, f64, f64, &str); 8] = [
+            ("QSY1", 0.0, 0.1, "the rolling resistance coefficient"),
+            ("QSY2", -1.0, 1.0, "the longitudinal-force term"),
+            ("QSY3", -0.1, 0.1, "the speed term"),
+            ("QSY4", -0.1, 0.1, "the term in speed to the fourth"),
+            ("QSY5", -10.0, 10.0, "the camber² term"),
+            ("QSY6", -10.0, 10.0, "the load-dependent camber² term"),
+            ("QSY7", 0.0, 3.0, "the load exponent"),
+            ("QSY8", -3.0, 3.0, "the pressure exponent"),
+        ];
+        limits
+            .iter()
+            .zip(q)
+            .map(|(&(key, lo, hi, what), &v)| {
+                Bound::new(
+                    "ROLLING_COEFFICIENTS",
+                    key,
+                    v,
+                    within(v, lo, hi),
+                    format!("{what} must lie in [{}, {}]", fmt_value(lo), fmt_value(hi)),
+                )
+            })
+            .collect()
     }
 
     /// The ranges of the inputs: each must contain 0 (κ, α, γ) and lie within physical bounds.
