@@ -7,6 +7,7 @@
 
 mod builtin;
 mod repeat;
+pub use repeat::MAX_REPEAT;
 
 pub use builtin::{builtin, BUILTIN};
 
