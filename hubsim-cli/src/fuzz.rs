@@ -895,14 +895,113 @@ fn null_paths(value: &serde_json::Value, path: &str, out: &mut Vec<String>) {
     }
 }
 
+/// The time series of a 3 s tip-in on the road every 10 ms: a real log to mutate.
+fn run_log() -> &'static str {
+    static LOG: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    LOG.get_or_init(|| {
+        // Built and written as `hubsim run` does (not through the command: it would catch this
+        // process's Ctrl-C).
+        let tip = root().join("examples/scenarios/tip-in-road.toml");
+        let sets = ["duration_s=3", "run.output_interval_ms=10"].map(String::from);
+        let scenario = load_scenario(Some(&tip), &sets).expect("loads");
+        let built = setup(&scenario, Some(&tip), &Overrides::default()).expect("builds");
+        let result = built.run();
+        let path = scratch("run-log").join("timeseries.csv");
+        let mut w = crate::run_output::TimeseriesWriter::create(&path, built.stand).expect("opens");
+        for sample in &result.samples {
+            w.write(sample).expect("writes");
+        }
+        w.commit().expect("writes");
+        let text = std::fs::read_to_string(&path).expect("written");
+        let _ = std::fs::remove_dir_all(path.parent().expect("folder"));
+        text
+    })
+}
+
+/// The commands a run's time series is fed to, with its own column names.
+fn run_log_commands(path: &str, plots: &str, rng: &mut Rng) -> Vec<Vec<String>> {
+    let wheel = format!("wheel_{}_rpm:rpm", rng.pick(&["fl", "fr", "rl", "rr"]));
+    let common = |cmd: &[&str], rest: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = ["hubsim"]
+            .iter()
+            .chain(cmd)
+            .map(|s| s.to_string())
+            .collect();
+        a.extend([path, "--plots", plots, "--json", "--time", "t_s"].map(String::from));
+        a.extend(rest.iter().map(|s| s.to_string()));
+        a
+    };
+    vec![
+        common(
+            &["identify", "radius"],
+            &["--speed", "v_kmh:km/h", "--wheel-speed", &wheel],
+        ),
+        common(
+            &["identify", "inertia"],
+            &["--wheel-speed", &wheel, "--torque", "hub_torque_fl_nm"],
+        ),
+        common(
+            &["identify", "slip-slope"],
+            &[
+                "--speed",
+                "v_kmh:km/h",
+                "--wheel-speed",
+                &wheel,
+                "--force",
+                "fx_fl_n",
+                "--normal-load",
+                "fz_fl_n",
+                "--radius-m",
+                "0.3",
+            ],
+        ),
+        common(
+            &["identify", "gps"],
+            &[
+                "--speed",
+                "v_kmh:km/h",
+                "--wheel-speed",
+                &wheel,
+                "--force",
+                "fx_fl_n",
+                "--mass-kg",
+                "1450",
+            ],
+        ),
+        [
+            "hubsim",
+            "align",
+            path,
+            "--time",
+            "t_s",
+            "--reference",
+            "wheel_fl_rpm",
+            "--delayed",
+            "wheel_fr_rpm",
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec(),
+    ]
+}
+
 #[test]
 fn fuzz_measured_logs() {
     fuzz("measured-logs", |rng, dir, input| {
-        let text = made_up_log(rng);
         let path = dir.join("log.csv");
-        std::fs::write(&path, &text).unwrap();
         let plots = dir.join("plots").display().to_string();
-        let commands = log_commands(&path.display().to_string(), &plots, rng);
+        let p = path.display().to_string();
+        // Half made up, half a real run's time series with its numbers and lines damaged.
+        let (text, commands) = if rng.chance(0.5) {
+            let text = made_up_log(rng);
+            let commands = log_commands(&p, &plots, rng);
+            (text, commands)
+        } else {
+            let text = mutate_text(rng, run_log());
+            let commands = run_log_commands(&p, &plots, rng);
+            (text, commands)
+        };
+        std::fs::write(&path, &text).unwrap();
         let args = rng.pick(&commands).clone();
         *input = format!("{}\n{text}", args.join(" "));
         command_case(&args)
