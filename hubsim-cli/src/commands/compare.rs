@@ -4,14 +4,14 @@
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use hubsim_core::run::{RunResult, Sample};
+use hubsim_core::run::{RunOutcome, Sample, SampleFlow};
 use hubsim_core::scenario::Stand;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
 use super::print_json;
-use super::run::{series, setup, warn_limit_events, Overrides, Setup};
-use crate::plot::{write_svg, LinePlot};
+use super::run::{setup, warn_limit_events, Overrides, Setup};
+use crate::plot::{write_svg, LinePlot, MinMaxSeries};
 use crate::scenario_file::{load_scenario, LoadedScenario};
 
 /// Arguments of `compare`.
@@ -33,38 +33,80 @@ pub struct CompareArgs {
     json: bool,
 }
 
-/// The figures compared for one stand.
+/// The figures compared for one stand, gathered as its run streams its samples: the summary,
+/// the engine's speed and torque at every sample (16 bytes a sample, for the RMS differences to
+/// the reference) and the overlay plots reduced per column.
 struct Figures {
     stand: Stand,
-    result: RunResult,
+    result: RunOutcome,
     engine_positive_j: f64,
     mean_engine_rpm: f64,
     mean_engine_torque_nm: f64,
-}
-
-fn figures(stand: Stand, result: RunResult, dt_out_s: f64) -> Figures {
-    let s = &result.samples;
-    let n = s.len().max(1) as f64;
-    let engine_positive_j = s
-        .iter()
-        .map(|x| {
-            (x.engine_torque_nm * x.engine_rpm * std::f64::consts::PI / 30.0).max(0.0) * dt_out_s
-        })
-        .sum();
-    Figures {
-        stand,
-        engine_positive_j,
-        mean_engine_rpm: s.iter().map(|x| x.engine_rpm).sum::<f64>() / n,
-        mean_engine_torque_nm: s.iter().map(|x| x.engine_torque_nm).sum::<f64>() / n,
-        result,
-    }
+    /// Engine speed \[rpm\] and torque [N·m] per sample.
+    engine: Vec<[f64; 2]>,
+    /// One reduced line per overlay of [`OVERLAYS`].
+    overlays: Vec<MinMaxSeries>,
 }
 
 /// An overlay plot: file name, what, y label, the signal.
 type Overlay = (&'static str, &'static str, &'static str, fn(&Sample) -> f64);
 
-/// RMS of the difference of a signal between two runs, over their common samples.
-fn rms_difference(a: &[Sample], b: &[Sample], f: impl Fn(&Sample) -> f64) -> f64 {
+/// The overlay plots, one line per stand each.
+const OVERLAYS: [Overlay; 4] = [
+    ("speed.svg", "vehicle speed", "speed [km/h]", |x| x.v_kmh),
+    (
+        "engine_speed.svg",
+        "engine speed",
+        "engine speed [rpm]",
+        |x| x.engine_rpm,
+    ),
+    (
+        "engine_torque.svg",
+        "engine torque",
+        "engine torque [N·m]",
+        |x| x.engine_torque_nm,
+    ),
+    (
+        "hub_torque_fl.svg",
+        "FL hub (shaft) torque",
+        "hub torque [N·m]",
+        |x| x.hub_torque_nm[0],
+    ),
+];
+
+/// Runs `setup` on `stand`, streaming its samples into its figures (samples `dt_out_s` apart).
+fn run_figures(stand: Stand, setup: &Setup, dt_out_s: f64) -> Figures {
+    let (t0, t1) = setup.span_s();
+    let mut overlays: Vec<MinMaxSeries> = OVERLAYS
+        .iter()
+        .map(|_| MinMaxSeries::new(stand.name(), t0, t1))
+        .collect();
+    let mut engine = Vec::new();
+    let mut engine_positive_j = 0.0;
+    let result = setup.run_streaming(&mut |x: &Sample| {
+        engine.push([x.engine_rpm, x.engine_torque_nm]);
+        engine_positive_j +=
+            (x.engine_torque_nm * x.engine_rpm * std::f64::consts::PI / 30.0).max(0.0) * dt_out_s;
+        for (line, (_, _, _, f)) in overlays.iter_mut().zip(OVERLAYS) {
+            line.push(x.t_s, f(x));
+        }
+        SampleFlow::Continue(())
+    });
+    let n = engine.len().max(1) as f64;
+    Figures {
+        stand,
+        result,
+        engine_positive_j,
+        mean_engine_rpm: engine.iter().map(|e| e[0]).sum::<f64>() / n,
+        mean_engine_torque_nm: engine.iter().map(|e| e[1]).sum::<f64>() / n,
+        engine,
+        overlays,
+    }
+}
+
+/// RMS of the difference of column `k` of the engine records of two runs, over their common
+/// samples.
+fn rms_difference(a: &[[f64; 2]], b: &[[f64; 2]], k: usize) -> f64 {
     let n = a.len().min(b.len());
     if n == 0 {
         return 0.0;
@@ -72,7 +114,7 @@ fn rms_difference(a: &[Sample], b: &[Sample], f: impl Fn(&Sample) -> f64) -> f64
     let sum: f64 = a[..n]
         .iter()
         .zip(&b[..n])
-        .map(|(x, y)| (f(x) - f(y)).powi(2))
+        .map(|(x, y)| (x[k] - y[k]).powi(2))
         .sum();
     (sum / n as f64).sqrt()
 }
@@ -165,21 +207,21 @@ fn build_setups(
     Ok(setups)
 }
 
-/// Runs every setup, one thread each (the runs are independent), and takes their figures.
+/// Runs every setup, one thread each (the runs are independent), each streaming into its
+/// figures.
 fn run_each(setups: &[Setup], stands: &[Stand]) -> Result<Vec<Figures>> {
-    let results: Vec<RunResult> = std::thread::scope(|scope| {
-        let handles: Vec<_> = setups.iter().map(|s| scope.spawn(|| s.run())).collect();
+    let dt_out = setups[0].settings.output_interval_s;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = setups
+            .iter()
+            .zip(stands)
+            .map(|(s, &stand)| scope.spawn(move || run_figures(stand, s, dt_out)))
+            .collect();
         handles
             .into_iter()
             .map(|h| h.join().map_err(|_| anyhow::anyhow!("a run panicked")))
             .collect::<Result<Vec<_>>>()
-    })?;
-    let dt_out = setups[0].settings.output_interval_s;
-    Ok(stands
-        .iter()
-        .zip(results)
-        .map(|(&st, r)| figures(st, r, dt_out))
-        .collect())
+    })
 }
 
 /// The files `hubsim compare` writes into its folder (an earlier comparison's are removed first).
@@ -191,8 +233,8 @@ const COMPARE_FILES: [&str; 5] = [
     "hub_torque_fl.svg",
 ];
 
-/// Samples compare may hold in memory, over all its stands (each about 380 bytes: about 1 GB).
-const MAX_SAMPLES_HELD: u64 = 2_500_000;
+/// Samples compare may hold in memory, over all its stands (16 bytes each: 0.8 GB).
+const MAX_SAMPLES_HELD: u64 = 50_000_000;
 
 /// Refuses a comparison whose runs' samples (held to compare them sample by sample) would take
 /// more than [`MAX_SAMPLES_HELD`], before it starts.
@@ -200,9 +242,9 @@ fn check_memory(setups: &[Setup]) -> Result<()> {
     let held: u64 = setups.iter().map(Setup::recorded_samples).sum();
     if held > MAX_SAMPLES_HELD {
         anyhow::bail!(
-            "compare would hold {held} samples of its {} runs in memory, about {:.1} GB (at most {MAX_SAMPLES_HELD}); raise run.output_interval_ms (e.g. `--set run.output_interval_ms=100`) or shorten the run",
+            "compare would hold the engine speed and torque of {held} samples of its {} runs in memory, about {:.1} GB (at most {MAX_SAMPLES_HELD} samples); raise run.output_interval_ms (e.g. `--set run.output_interval_ms=100`) or shorten the run",
             setups.len(),
-            held as f64 * std::mem::size_of::<Sample>() as f64 / 1e9
+            held as f64 * 16.0 / 1e9
         );
     }
     Ok(())
@@ -212,36 +254,12 @@ fn check_memory(setups: &[Setup]) -> Result<()> {
 fn write_overlays(out: &Path, title: &str, all: &[Figures]) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut plots = Vec::new();
-    let overlays: [Overlay; 4] = [
-        ("speed.svg", "vehicle speed", "speed [km/h]", |x| x.v_kmh),
-        (
-            "engine_speed.svg",
-            "engine speed",
-            "engine speed [rpm]",
-            |x| x.engine_rpm,
-        ),
-        (
-            "engine_torque.svg",
-            "engine torque",
-            "engine torque [N·m]",
-            |x| x.engine_torque_nm,
-        ),
-        (
-            "hub_torque_fl.svg",
-            "FL hub (shaft) torque",
-            "hub torque [N·m]",
-            |x| x.hub_torque_nm[0],
-        ),
-    ];
-    for (file, what, y_label, f) in overlays {
+    for (i, (file, what, y_label, _)) in OVERLAYS.iter().enumerate() {
         let plot = LinePlot {
             title: &format!("{title}: {what}"),
             x_label: "time [s]",
             y_label,
-            series: all
-                .iter()
-                .map(|fig| series(fig.stand.name(), &fig.result.samples, f))
-                .collect(),
+            series: all.iter().map(|fig| fig.overlays[i].series()).collect(),
         };
         let path = out.join(file);
         write_svg(&plot, &path)?;
@@ -283,8 +301,8 @@ fn vs_reference(fig: &Figures, reference: &Figures) -> serde_json::Value {
         "distance_pct": pct(s.distance_m, r.distance_m),
         "engine_positive_work_pct": pct(fig.engine_positive_j, reference.engine_positive_j),
         "mean_engine_rpm_pct": pct(fig.mean_engine_rpm, reference.mean_engine_rpm),
-        "engine_speed_rms_difference_rpm": rms_difference(&fig.result.samples, &reference.result.samples, |x| x.engine_rpm),
-        "engine_torque_rms_difference_nm": rms_difference(&fig.result.samples, &reference.result.samples, |x| x.engine_torque_nm),
+        "engine_speed_rms_difference_rpm": rms_difference(&fig.engine, &reference.engine, 0),
+        "engine_torque_rms_difference_nm": rms_difference(&fig.engine, &reference.engine, 1),
         "natural_frequency_pct": match (s.natural_frequency_hz, r.natural_frequency_hz) {
             (Some(x), Some(y)) => Some(pct(x, y)),
             _ => None,
@@ -360,11 +378,8 @@ fn print_differences(all: &[Figures]) {
             "  {} vs {}: engine speed RMS difference {:.2} rpm, engine torque {:.2} N·m",
             fig.stand.name(),
             reference.stand.name(),
-            rms_difference(&fig.result.samples, &reference.result.samples, |x| x
-                .engine_rpm),
-            rms_difference(&fig.result.samples, &reference.result.samples, |x| {
-                x.engine_torque_nm
-            })
+            rms_difference(&fig.engine, &reference.engine, 0),
+            rms_difference(&fig.engine, &reference.engine, 1)
         );
     }
 }

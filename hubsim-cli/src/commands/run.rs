@@ -5,7 +5,7 @@ use clap::Args;
 use hubsim_core::driver::Driver;
 use hubsim_core::mounting::vehicle::MountedVehicle;
 use hubsim_core::run::{
-    run_mounting_streaming, Excitation, RunOutcome, RunResult, RunSettings, Sample, SampleFlow,
+    run_mounting_streaming, Excitation, RunOutcome, RunSettings, Sample, SampleFlow,
     SurfaceSchedule,
 };
 use hubsim_core::scenario::Stand;
@@ -16,7 +16,6 @@ use std::path::{Path, PathBuf};
 
 use super::print_json;
 use crate::output::{catch_interrupts, claim_dir, interrupted, write_atomic, Interrupted};
-use crate::plot::{MinMaxSeries, Series, PLOT_COLUMNS};
 use crate::run_output::{check_output_size, RunPlots, TimeseriesWriter, RUN_FILES};
 use crate::scenario_file::{load_scenario, locate, LoadedScenario};
 use crate::tire_file::load_tire_ref;
@@ -68,9 +67,10 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Runs it, with every sample in memory.
-    pub fn run(&self) -> RunResult {
-        RunResult::keeping_samples(|sink| self.run_streaming(sink))
+    /// Runs it, with every sample in memory (for tests: the commands stream).
+    #[cfg(test)]
+    pub fn run(&self) -> hubsim_core::run::RunResult {
+        hubsim_core::run::RunResult::keeping_samples(|sink| self.run_streaming(sink))
     }
 
     /// The time span of the run: its start and end \[s\].
@@ -335,28 +335,6 @@ fn warn_events_after_the_end(scenario: &LoadedScenario, end_s: f64) {
             );
         }
     }
-}
-
-/// One signal of the samples against time, for a plot: every sample of a short run, the
-/// smallest and largest per plot column of a long one ([`MinMaxSeries`]).
-pub fn series(label: &str, samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Series {
-    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
-        return Series {
-            label: label.to_string(),
-            points: vec![],
-        };
-    };
-    if samples.len() <= PLOT_COLUMNS {
-        return Series {
-            label: label.to_string(),
-            points: samples.iter().map(|s| (s.t_s, f(s))).collect(),
-        };
-    }
-    let mut reduced = MinMaxSeries::new(label, first.t_s, last.t_s);
-    for s in samples {
-        reduced.push(s.t_s, f(s));
-    }
-    reduced.series()
 }
 
 /// Warns about the dynos' sustained oscillations (the oscillation watch): a fault of the stand.
