@@ -98,6 +98,9 @@ pub fn estimate_delay(
     })
 }
 
+/// The largest number of multiplications the correlation search may take (grid points × lags).
+pub const MAX_SEARCH_WORK: f64 = 1e10;
+
 /// An error of [`estimate_delay`] (`max_lag_s`, the largest lag asked for, is in the reason
 /// where it matters).
 fn align_error(_max_lag_s: f64, reason: String) -> Error {
@@ -109,7 +112,8 @@ fn align_error(_max_lag_s: f64, reason: String) -> Error {
 
 /// The common grid: its start \[s\] (the later first sample) and its number of points of
 /// `grid_s` up to the earlier last sample. The signals need ten samples each, a positive grid
-/// step and lag, an overlap of four times the largest lag and at most 5 000 000 grid points.
+/// step and lag, an overlap of four times the largest lag, at most 5 000 000 grid points and a
+/// search of at most [`MAX_SEARCH_WORK`] multiplications.
 fn common_grid(
     t_a: &[f64],
     a: &[f64],
@@ -140,6 +144,20 @@ fn common_grid(
     if n > 5_000_000 {
         return Err(err(format!(
             "{n} grid points: use a coarser grid (--grid-ms) or a shorter window"
+        )));
+    }
+    // The search multiplies every grid point by every lag: bound it (about 0.7·10⁹ a second
+    // on one core, so the limit is some 15 s) rather than run for minutes.
+    let lags = 2.0 * (max_lag_s / grid_s).round() + 1.0;
+    let work = n as f64 * lags;
+    if work > MAX_SEARCH_WORK {
+        let factor = (work / MAX_SEARCH_WORK).sqrt().ceil();
+        return Err(err(format!(
+            "the search over ±{max_lag_s} s on a {} ms grid would take {:.1e} multiplications ({n} grid points × {lags} lags, some {:.0} s): use a grid of {} ms (--grid-ms), a smaller largest lag (--max-lag-s) or a shorter window",
+            grid_s * 1e3,
+            work,
+            work / 0.7e9,
+            grid_s * 1e3 * factor
         )));
     }
     Ok((start, n))
@@ -242,6 +260,19 @@ mod tests {
         assert!(d.correlation > 0.99);
         let d = estimate_delay(&t_b, &b, &t_a, &a, 0.5, 0.005).expect("delay");
         assert!((d.delay_s + 0.073).abs() < 0.002, "{d:?}");
+    }
+
+    #[test]
+    fn a_search_that_would_run_for_minutes_is_refused_with_a_grid_that_fits() {
+        // 10 000 s on a 2 ms grid (5 million points) over ±60 s (60 001 lags): 3.0e11
+        // multiplications, some 7 minutes. √(3.0e11 / 1e10) = 5.5: a 12 ms grid fits.
+        let t: Vec<f64> = (0..=10).map(|k| f64::from(k) * 1000.0).collect();
+        let x: Vec<f64> = t.iter().map(|t| (0.001 * t).sin()).collect();
+        let e = estimate_delay(&t, &x, &t, &x, 60.0, 0.002)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("5000000 grid points × 60001 lags"), "{e}");
+        assert!(e.contains("use a grid of 12 ms"), "{e}");
     }
 
     #[test]
