@@ -151,7 +151,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
     });
     let path = a.out.join("compare.json");
     crate::output::write_atomic(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
-    warn_limits(&all);
+    warn_limits(&all, setups[0].settings.dt_s);
     if let Some(fig) = all.iter().find(|fig| fig.result.summary.fault) {
         let s = &fig.result.summary;
         anyhow::bail!(
@@ -315,13 +315,15 @@ fn vs_reference(fig: &Figures, reference: &Figures) -> serde_json::Value {
 }
 
 /// The dyno limit events of every stand that had any, on stderr.
-fn warn_limits(all: &[Figures]) {
+fn warn_limits(all: &[Figures], dt_s: f64) {
     for fig in all {
         let s = &fig.result.summary;
-        if !s.dyno_limit_events.is_empty() || !s.dyno_oscillations.is_empty() {
+        let clamped = s.tire_slip_clamped_steps.iter().any(|&n| n > 0);
+        if !s.dyno_limit_events.is_empty() || !s.dyno_oscillations.is_empty() || clamped {
             eprintln!("on the {}:", fig.stand.name());
             warn_limit_events(&s.dyno_limit_events);
             super::run::warn_oscillations(&s.dyno_oscillations);
+            super::run::warn_tire_clamps(s, dt_s);
         }
     }
 }

@@ -353,6 +353,31 @@ pub fn warn_oscillations(found: &[hubsim_core::run::DynoOscillation]) {
     }
 }
 
+/// Warns about the corners whose slip left their tire model's valid range (the force was the
+/// bound's): a silent clamp would be a result that lies.
+pub fn warn_tire_clamps(s: &hubsim_core::run::RunSummary, dt_s: f64) {
+    let corners = ["FL", "FR", "RL", "RR"];
+    for i in 0..4 {
+        let steps = s.tire_slip_clamped_steps[i];
+        if steps == 0 {
+            continue;
+        }
+        let [lo, hi] = s.tire_slip_range[i];
+        let why = if hi <= 0.0 {
+            " (the tire file's range holds no traction, KPUMAX ≤ 0: it cannot drive)"
+        } else if lo >= 0.0 {
+            " (the tire file's range holds no braking, KPUMIN ≥ 0)"
+        } else {
+            ""
+        };
+        eprintln!(
+            "warning: {} tire: the slip left the model's valid range [{lo}, {hi}] in {steps} step(s) ({:.3} s): the force there is the one at the bound{why}",
+            corners[i],
+            steps as f64 * dt_s
+        );
+    }
+}
+
 /// Warns about the dyno limit events: the first ten, then how many more.
 pub fn warn_limit_events(events: &[hubsim_core::run::DynoLimitEvent]) {
     for e in events.iter().take(10) {
@@ -443,6 +468,8 @@ pub fn run(a: RunArgs) -> Result<()> {
         "dyno_oscillations": s.dyno_oscillations,
         "controller_rejected_measurements": s.controller_rejected_measurements,
         "controller_ramped_down": s.controller_ramped_down,
+        "tire_slip_clamped_steps": s.tire_slip_clamped_steps,
+        "tire_slip_range": s.tire_slip_range,
         "interrupted_by": interrupted(),
         "stopped_at_s": s.stopped_at_s,
         "wall_time_s": wall_s,
@@ -494,6 +521,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     warn_limit_events(&s.dyno_limit_events);
     warn_oscillations(&s.dyno_oscillations);
+    warn_tire_clamps(s, setup.settings.dt_s);
     if s.controller_ramped_down {
         eprintln!(
             "warning: the controller rejected {} measurement(s) and ramped the dynos down",

@@ -290,3 +290,58 @@ fn cycle_repeat_drives_the_cycle_back_to_back() {
     let e = bad_input(&["run", "--set", "cycle_repeat=1000"]);
     assert!(e.contains("1000 × 1800 s is longer than 1000000 s"), "{e}");
 }
+
+#[test]
+fn a_tire_whose_valid_slip_range_holds_no_traction_is_reported_not_silently_clamped() {
+    // The truck file's KPUMAX = 0: in traction its force is the one at κ = 0. A tip-in on it
+    // (4 s) is at the bound on every step the wheels drive; that is said, per corner.
+    let truck = root().join("data/tir/truck_335_65R22_5_60psi.tir");
+    let text = std::fs::read_to_string(root().join("examples/scenarios/tip-in-road.toml"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with("front =") || l.starts_with("rear =") {
+                format!(
+                    "{} = {:?}",
+                    &l[..l.find(' ').unwrap()],
+                    truck.display().to_string()
+                )
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let scenario = tmp("truck.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let dir = tmp("truck");
+    let out = hubsim(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json_of(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("warning: FL tire: the slip left the model's valid range [-0.8, 0]")
+            && stderr.contains("KPUMAX ≤ 0: it cannot drive"),
+        "{stderr}"
+    );
+    let steps = v["tire_slip_clamped_steps"][0].as_u64().unwrap();
+    assert!(steps > 1000, "{v}");
+    // The bundled passenger-car tire is never at its bounds in the same test.
+    let out = hubsim(&[
+        "run",
+        "examples/scenarios/tip-in-road.toml",
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json_of(&out);
+    assert_eq!(
+        v["tire_slip_clamped_steps"],
+        serde_json::json!([0, 0, 0, 0])
+    );
+}

@@ -51,6 +51,7 @@ use crate::mounting::vehicle::{MountedState, MountedVehicle, VehicleCommand};
 use crate::mounting::Ground;
 use crate::surface::CornerSurfaces;
 use crate::timeline::{LoadOffsetChange, Timeline};
+use crate::tire::LongitudinalTire;
 use crate::units::radps_to_rpm;
 use limits::LimitLog;
 use oscillation_watch::OscillationWatch;
@@ -179,6 +180,11 @@ pub struct RunSummary {
     /// The time at which the sample sink stopped the run before its end \[s\] (`None`: the run
     /// went to its end).
     pub stopped_at_s: Option<f64>,
+    /// Per corner, the steps in which the wheel's slip lay outside its tire model's valid range
+    /// (the force was that at the bound: a `.tir` file's `KPUMIN`/`KPUMAX`).
+    pub tire_slip_clamped_steps: [u64; 4],
+    /// Per corner, the tire model's valid slip range `[min, max]`.
+    pub tire_slip_range: [[f64; 2]; 4],
 }
 
 /// What drives the vehicle.
@@ -441,6 +447,9 @@ struct Recorders<'a> {
     on_hub: bool,
     tracking_max_rpm: f64,
     max_abs_slip: f64,
+    /// Each corner's tire's valid slip range, and the steps outside it.
+    slip_range: [[f64; 2]; 4],
+    slip_clamped: [u64; 4],
     engine_positive_j: f64,
     /// Full-rate front hub torque for the oscillation analysis of a timeline run, over the
     /// window after its last event.
@@ -459,6 +468,11 @@ impl<'a> Recorders<'a> {
             on_hub: matches!(vehicle.ground(), Ground::Hub(_)),
             tracking_max_rpm: 0.0,
             max_abs_slip: 0.0,
+            slip_range: [0, 1, 2, 3].map(|i| {
+                let l = vehicle.chassis().tires[i].limits();
+                [l.slip_min, l.slip_max]
+            }),
+            slip_clamped: [0; 4],
             engine_positive_j: 0.0,
             hub_window: HubWindow::new(excitation, settings.dt_s),
         }
@@ -501,6 +515,12 @@ impl<'a> Recorders<'a> {
         if state.chassis.v_mps > 1.0 {
             for s in sig.slip {
                 self.max_abs_slip = self.max_abs_slip.max(s.abs());
+            }
+        }
+        for i in 0..4 {
+            let [lo, hi] = self.slip_range[i];
+            if sig.fz_n[i] > 0.0 && (sig.slip[i] < lo || sig.slip[i] > hi) {
+                self.slip_clamped[i] += 1;
             }
         }
         if let Excitation::Cycle { cycle, .. } = self.excitation {
@@ -569,6 +589,8 @@ impl<'a> Recorders<'a> {
             controller_rejected_measurements: controller.faults.fault_count,
             controller_ramped_down: controller.faults.ramping_down,
             stopped_at_s: stopped.then_some(state.chassis.t_s),
+            tire_slip_clamped_steps: self.slip_clamped,
+            tire_slip_range: self.slip_range,
         };
         RunOutcome {
             summary,
