@@ -357,7 +357,7 @@ pub fn warn_oscillations(found: &[hubsim_core::run::DynoOscillation]) {
 /// bound's): a silent clamp would be a result that lies.
 pub fn warn_tire_clamps(s: &hubsim_core::run::RunSummary, dt_s: f64) {
     let corners = ["FL", "FR", "RL", "RR"];
-    for i in 0..4 {
+    for (i, corner) in corners.iter().enumerate() {
         let steps = s.tire_slip_clamped_steps[i];
         if steps == 0 {
             continue;
@@ -371,8 +371,7 @@ pub fn warn_tire_clamps(s: &hubsim_core::run::RunSummary, dt_s: f64) {
             ""
         };
         eprintln!(
-            "warning: {} tire: the slip left the model's valid range [{lo}, {hi}] in {steps} step(s) ({:.3} s): the force there is the one at the bound{why}",
-            corners[i],
+            "warning: {corner} tire: the slip left the model's valid range [{lo}, {hi}] in {steps} step(s) ({:.3} s): the force there is the one at the bound{why}",
             steps as f64 * dt_s
         );
     }

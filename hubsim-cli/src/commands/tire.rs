@@ -409,6 +409,10 @@ fn curve(a: CurveArgs) -> Result<()> {
     let mut peaks = Vec::new();
     for &fz in &a.fz {
         let base = a.extra.apply(TireInput::new(0.0, fz).with_mu(mu));
+        // The curve's inputs outside the model's range are said, once per load (the slip at
+        // whichever end is outside).
+        let end = if lo < limits.slip_min { lo } else { hi };
+        report_clamped(&limits, &base.at_slip(end));
         let pts: Vec<(f64, f64)> = (0..n)
             .map(|i| {
                 let k = lo + (hi - lo) * i as f64 / (n - 1) as f64;

@@ -261,3 +261,45 @@ fn above_the_largest_load_the_warning_says_the_load_is_capped() {
         "{warning}"
     );
 }
+
+#[test]
+fn tire_curve_says_what_it_clamps_as_tire_eval_does() {
+    // A slip angle of 10 rad, a slip range wider than the table's ±0.3: evaluated at the bounds,
+    // and said (the curve was written without a word before).
+    let out = crate::tmp("clamped-curve.csv");
+    let done = crate::hubsim(&[
+        "tire",
+        "curve",
+        "data/tir/hubsim_example_mf61_205_60R15.tir",
+        "--fz",
+        "4000",
+        "--alpha",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert!(done.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: slip angle 10 rad outside [-1.5708, 1.5708]: clamped"),
+        "{stderr}"
+    );
+    let done = crate::hubsim(&[
+        "tire",
+        "curve",
+        "examples/tires/table-sedan.toml",
+        "--fz",
+        "4000",
+        "--slip-min",
+        "-1",
+        "--slip-max",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert!(
+        stderr.contains("warning: slip -1 is outside the tire's valid range [-0.3, 0.3]"),
+        "{stderr}"
+    );
+}
