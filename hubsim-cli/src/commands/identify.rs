@@ -839,7 +839,20 @@ fn tire_temp(a: TireTemperatureArgs) -> Result<()> {
         Some(c) => {
             let signal = log.signal(&c.name)?;
             let temp = signal.at(&t);
+            if let Some(k) = temp.iter().position(|x| x.is_finite() && *x < 0.0) {
+                bail!(
+                    "{}: column `{}`: {} K ({:.2} °C) at t = {} s is below absolute zero: check its unit",
+                    log.source,
+                    c.name,
+                    temp[k],
+                    temp[k] - 273.15,
+                    t[k]
+                );
+            }
             let ambient = match a.ambient_c {
+                Some(c) if !(-60.0..=80.0).contains(&c) => {
+                    bail!("--ambient-c {c}: an ambient temperature must lie in [-60, 80] °C")
+                }
                 Some(c) => c + 273.15,
                 None => {
                     let k = temp

@@ -804,3 +804,39 @@ fn runs_that_each_restart_at_zero_are_refused_with_the_line() {
         "{e}"
     );
 }
+
+#[test]
+fn corrections_that_are_not_physical_are_refused() {
+    // K0 < 0 at 60 °C made the rolling-resistance factor −39 and f0* = −4743 N, exit 0.
+    let fit = |k0: &str| {
+        bad_input(&[
+            "coastdown",
+            "fit",
+            "examples/coastdown-intervals.csv",
+            "--test-mass-kg",
+            "1450",
+            "--temperature-c",
+            "60",
+            &format!("--k0-per-k={k0}"),
+        ])
+    };
+    assert!(fit("-1").contains("`k0_per_k` = -1: must lie in [0, 0.05]"));
+    // 1 + 0.02·(60 − 20) = 1.8: more than a correction.
+    assert!(fit("0.02").contains("would be 1.800"));
+    // The regulation's K0 at 60 °C: 1.344, accepted.
+    let out = hubsim(&[
+        "coastdown",
+        "fit",
+        "examples/coastdown-intervals.csv",
+        "--test-mass-kg",
+        "1450",
+        "--temperature-c",
+        "60",
+        "--json",
+    ]);
+    let v = json_of(&out);
+    assert!(
+        (v["corrected"]["rolling_factor"].as_f64().unwrap() - 1.344).abs() < 1e-9,
+        "{v}"
+    );
+}

@@ -233,7 +233,19 @@ pub fn correct_to_reference(f0: f64, f1: f64, f2: f64, c: &TestConditions) -> Re
     crate::error::check_range("average_mass_kg", c.average_mass_kg, 1.0, 1e6)?;
     crate::error::check_range("test_mass_kg", c.test_mass_kg, 1.0, 1e6)?;
     let k2 = (c.temperature_c + 273.15) / 293.15 * (100.0 / c.pressure_kpa);
+    // GTR 15 Annex 4 takes K0 = 8.6·10⁻³ 1/K unless the manufacturer determines it.
+    crate::error::check_range("k0_per_k", c.k0_per_k, 0.0, 0.05)?;
     let rolling_factor = 1.0 + c.k0_per_k * (c.temperature_c - 20.0);
+    if !(0.5..=1.5).contains(&rolling_factor) {
+        return Err(crate::Error::InvalidParameter {
+            field: "k0_per_k".into(),
+            value: c.k0_per_k,
+            reason: format!(
+                "with {} °C the rolling-resistance factor 1 + K0·(T − 20) would be {rolling_factor:.3}: a correction of more than ±50 % is not one (K0 is 8.6e-3 1/K in the regulation)",
+                c.temperature_c
+            ),
+        });
+    }
     let w1_n = 3.6 * 3.6 * f2 * c.wind_mps * c.wind_mps;
     let k1_n = f0 * (1.0 - c.test_mass_kg / c.average_mass_kg);
     Ok(Corrected {
