@@ -93,7 +93,7 @@ pub fn check_output_size(
     let bytes = estimated_bytes(rows, columns);
     let size = human_bytes(bytes);
     let probe = probe_dir(dir);
-    let (limit, what) = match crate::output::free_bytes(probe) {
+    let (limit, what, raise) = match crate::output::free_bytes(probe) {
         Some(free) if (free as f64) < limit_gb * 1e9 => (
             free as f64,
             format!(
@@ -101,10 +101,12 @@ pub fn check_output_size(
                 human_bytes(free as f64),
                 probe.display()
             ),
+            "free some space",
         ),
         _ => (
             limit_gb * 1e9,
             format!("the limit of {limit_gb} GB (--max-output-gb)"),
+            "raise --max-output-gb",
         ),
     };
     if bytes <= limit {
@@ -117,7 +119,7 @@ pub fn check_output_size(
         "shorten the run".to_string()
     };
     bail!(
-        "the time series would be about {size} ({rows} rows of {columns} columns, one every {output_interval_ms} ms): more than {what}; {lower}, write elsewhere (--out) or raise --max-output-gb"
+        "the time series would be about {size} ({rows} rows of {columns} columns, one every {output_interval_ms} ms): more than {what}; {lower}, write elsewhere (--out) or {raise}"
     );
 }
 

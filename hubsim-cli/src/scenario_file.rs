@@ -154,7 +154,7 @@ fn set_path(set: &str) -> &str {
 }
 
 /// Where the value of `field` comes from: the `--set` that gave it, or the file's line.
-fn origin(scenario: &LoadedScenario, field: &str) -> String {
+pub fn origin(scenario: &LoadedScenario, field: &str) -> String {
     let index = KeyLines::new(&scenario.text);
     let cands = candidates(field);
     // A setting of a whole table (`vehicle.road_load`) is caused by any --set inside it.

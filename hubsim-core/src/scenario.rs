@@ -242,6 +242,10 @@ fn one() -> f64 {
     1.0
 }
 
+/// The defaults of a timeline run's start: `initial_speed_kmh`, `initial_gear`,
+/// `initial_clutch` (a cycle run does not use them).
+pub const TIMELINE_START_DEFAULTS: (f64, u8, f64) = (0.0, 0, 1.0);
+
 fn one_time() -> u32 {
     1
 }

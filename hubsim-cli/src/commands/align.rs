@@ -40,10 +40,16 @@ pub struct AlignArgs {
 /// Runs `hubsim align`.
 pub fn run(a: AlignArgs) -> Result<()> {
     if !(a.max_lag_s > 0.0 && a.max_lag_s <= 60.0) {
-        bail!("--max-lag-s {}: must lie in (0, 60] s", a.max_lag_s);
+        bail!(
+            "--max-lag-s {}: must lie in (0, 60] s",
+            hubsim_core::error::compact(a.max_lag_s)
+        );
     }
     if !(a.grid_ms >= 0.01 && a.grid_ms <= 1000.0) {
-        bail!("--grid-ms {}: must lie in [0.01, 1000] ms", a.grid_ms);
+        bail!(
+            "--grid-ms {}: must lie in [0.01, 1000] ms",
+            hubsim_core::error::compact(a.grid_ms)
+        );
     }
     let time = ColumnSpec::parse_as(&a.time, "--time", Dim::Time)?;
     let r = ColumnSpec::parse_as(&a.reference, "--reference", Dim::Any)?;

@@ -275,7 +275,13 @@ fn slip_loss(a: SlipLossArgs) -> Result<()> {
             mu_peak: a.mu_peak,
         }
         .build()
-        .map_err(|e| anyhow::anyhow!("--slip-slope {cx}: {e}"))?;
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "the linear tire of --slip-slope {} and --mu-peak {}: {e}",
+                hubsim_core::error::compact(cx),
+                hubsim_core::error::compact(a.mu_peak)
+            )
+        })?;
         let overrides = Overrides {
             tire: Some(Tire::Linear(tire)),
             ..Overrides::default()

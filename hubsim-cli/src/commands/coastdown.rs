@@ -293,15 +293,21 @@ fn fit(a: FitArgs) -> Result<()> {
     if !(50.0..=100_000.0).contains(&a.test_mass_kg) {
         anyhow::bail!(
             "--test-mass-kg {}: must lie in [50, 100000] kg",
-            a.test_mass_kg
+            hubsim_core::error::compact(a.test_mass_kg)
         );
     }
     let m_r = a.rotational_mass_kg.unwrap_or(0.03 * a.test_mass_kg);
     if !(0.0..=0.5 * a.test_mass_kg).contains(&m_r) {
-        anyhow::bail!("--rotational-mass-kg {m_r}: must lie in [0, half the test mass]");
+        anyhow::bail!(
+            "--rotational-mass-kg {}: must lie in [0, half the test mass]",
+            hubsim_core::error::compact(m_r)
+        );
     }
     if !(25.0..=300.0).contains(&a.top_kmh) {
-        anyhow::bail!("--top-kmh {}: must lie in [25, 300] km/h", a.top_kmh);
+        anyhow::bail!(
+            "--top-kmh {}: must lie in [25, 300] km/h",
+            hubsim_core::error::compact(a.top_kmh)
+        );
     }
     let name = a.file.display().to_string();
     let raw = crate::tire_file::read_text(&a.file)?;

@@ -637,7 +637,10 @@ fn slip_slope(a: SlipSlopeArgs) -> Result<()> {
         bail!("the slip slope needs exactly one --wheel-speed (the wheel whose force is given)");
     }
     if !(0.05..=2.0).contains(&a.radius_m) {
-        bail!("--radius-m {}: must lie in [0.05, 2] m", a.radius_m);
+        bail!(
+            "--radius-m {}: must lie in [0.05, 2] m",
+            hubsim_core::error::compact(a.radius_m)
+        );
     }
     let log = read(&a.log, &m, 30)?;
     let t = base(&log, &speed.name)?;
@@ -704,7 +707,10 @@ fn gps(a: GpsArgs) -> Result<()> {
         bail!("the GPS regression needs the driven wheels' --wheel-speed (their mean is used)");
     }
     if !(50.0..=100_000.0).contains(&a.mass_kg) {
-        bail!("--mass-kg {}: must lie in [50, 100000] kg", a.mass_kg);
+        bail!(
+            "--mass-kg {}: must lie in [50, 100000] kg",
+            hubsim_core::error::compact(a.mass_kg)
+        );
     }
     if !(a.road_load.is_empty() || a.road_load.len() == 3) {
         bail!("--road-load: three numbers f0,f1,f2");

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use super::print_json;
 use crate::output::{catch_interrupts, claim_dir, interrupted, write_atomic, Interrupted};
 use crate::run_output::{check_output_size, RunPlots, TimeseriesWriter, RUN_FILES};
-use crate::scenario_file::{load_scenario, locate, LoadedScenario};
+use crate::scenario_file::{load_scenario, locate, origin, LoadedScenario};
 use crate::tire_file::load_tire_ref;
 
 /// Arguments of `run`.
@@ -218,7 +218,7 @@ pub fn setup(
     if p.run.dt_ms > dt_max_ms {
         bail!(
             "{}: run.dt_ms = {} is above the largest stable step for this vehicle, {:.2} ms, set by {} ({:.0} rad/s, damping ratio {:.2}; the step needs dt ≤ (√(ζ² + 1) − ζ)/ω with margin: see powertrain.shafts, tire_dynamics and [hub]); use a smaller step or less stiff or damped parts",
-            scenario.source,
+            origin(scenario, "run.dt_ms"),
             p.run.dt_ms,
             dt_max_ms,
             limit.mode,
@@ -246,7 +246,7 @@ pub fn setup(
     let surfaces = p
         .surface
         .resolve(&lib)
-        .map_err(|e| anyhow::anyhow!("{}: surface: {e}", scenario.source))?;
+        .map_err(|e| anyhow::anyhow!("{}: surface: {e}", origin(scenario, "surface")))?;
     let mut schedule = SurfaceSchedule::default();
     for (k, c) in p.surface_change.iter().enumerate() {
         let corners = corner_indices(&c.wheels)
@@ -258,6 +258,9 @@ pub fn setup(
         schedule
             .add(c.t_s, c.at_m, &corners, surface)
             .map_err(|e| anyhow::anyhow!("{}: surface_change[{k}]: {e}", scenario.source))?;
+    }
+    if !p.timeline.is_empty() {
+        check_start_speed(&road, scenario)?;
     }
     let timeline = if p.timeline.is_empty() {
         None
@@ -292,6 +295,7 @@ pub fn setup(
         None => cycle.start_s() + cycle.duration_s(),
     };
     warn_events_after_the_end(scenario, end_s);
+    warn_unused_settings(scenario);
     Ok(Setup {
         stand,
         vehicle: road,
@@ -304,6 +308,64 @@ pub fn setup(
         initial_speed_mps: p.initial_speed_kmh / 3.6,
         load_offsets: p.load_offset.clone(),
     })
+}
+
+/// A timeline's start in gear with the clutch closed must turn the engine (or motor) within
+/// its speed: 500 km/h in 2nd gear would start the engine far beyond it, and the run would
+/// stop at once as a divergence that is none.
+fn check_start_speed(vehicle: &MountedVehicle, scenario: &LoadedScenario) -> Result<()> {
+    let p = &scenario.params;
+    let clutch_closed = p.initial_clutch > 0.5;
+    if p.initial_gear == 0 || !clutch_closed {
+        return Ok(());
+    }
+    let state =
+        vehicle.rolling_state_with_clutch(p.initial_speed_kmh / 3.6, p.initial_gear, clutch_closed);
+    let rpm = hubsim_core::units::radps_to_rpm(state.driveline.engine.omega_radps);
+    let max_rpm = vehicle.engine().max_rpm();
+    if rpm > max_rpm {
+        bail!(
+            "{}: initial_speed_kmh = {} in gear {} with the clutch closed turns the engine at {rpm:.0} rpm, above its max_rpm {max_rpm:.0} rpm: start slower, in a higher gear, or with the clutch open",
+            origin(scenario, "initial_speed_kmh"),
+            p.initial_speed_kmh,
+            p.initial_gear
+        );
+    }
+    Ok(())
+}
+
+/// Warns about the settings a run of this kind does not use: the timeline's start (duration,
+/// speed, gear, clutch) on a cycle, the cycle's repetitions on a timeline.
+fn warn_unused_settings(scenario: &LoadedScenario) {
+    let p = &scenario.params;
+    let mut unused = Vec::new();
+    if p.timeline.is_empty() {
+        let defaults = hubsim_core::scenario::TIMELINE_START_DEFAULTS;
+        if p.duration_s.is_some() {
+            unused.push("duration_s");
+        }
+        if p.initial_speed_kmh != defaults.0 {
+            unused.push("initial_speed_kmh");
+        }
+        if p.initial_gear != defaults.1 {
+            unused.push("initial_gear");
+        }
+        if p.initial_clutch != defaults.2 {
+            unused.push("initial_clutch");
+        }
+        if !unused.is_empty() {
+            eprintln!(
+                "warning: {}: {} set, but the run follows the cycle from rest (they are for a [[timeline]] run)",
+                scenario.source,
+                unused.join(", ")
+            );
+        }
+    } else if p.cycle_repeat != 1 {
+        eprintln!(
+            "warning: {}: cycle_repeat = {} set, but the run follows its [[timeline]], not a cycle",
+            scenario.source, p.cycle_repeat
+        );
+    }
 }
 
 /// Warns about scenario events timed after the run's end (`end_s`): a `[[timeline]]`,

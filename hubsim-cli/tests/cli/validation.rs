@@ -404,3 +404,79 @@ fn events_after_the_runs_end_are_warned_about() {
     );
     assert!(!e.contains("timeline[0]"), "{e}");
 }
+
+#[test]
+fn messages_name_the_set_that_caused_them_and_say_what_is_ignored() {
+    let tip = "examples/scenarios/tip-in-road.toml";
+    let e = bad_input(&["run", tip, "--set", "surface=icy"]);
+    assert!(
+        e.starts_with("error: --set surface=icy: surface: unknown surface `icy`"),
+        "{e}"
+    );
+    // 500 km/h is in the range of initial_speed_kmh, but not in 2nd gear with the clutch closed:
+    // v/r·i_gear·i_final turns the engine at some 31 000 rpm (it read as a divergence at t = 0).
+    let e = bad_input(&["run", tip, "--set", "initial_speed_kmh=500"]);
+    assert!(
+        e.contains("--set initial_speed_kmh=500: initial_speed_kmh = 500 in gear 2")
+            && e.contains("above its max_rpm 5000 rpm"),
+        "{e}"
+    );
+    // Settings of a timeline run on a cycle run, and the reverse: said, not silently dropped.
+    let cycle = tmp("steady50.csv");
+    std::fs::write(&cycle, "time_s,speed_kmh\n0,0\n10,50\n30,50\n").unwrap();
+    let out = hubsim(&[
+        "run",
+        "--set",
+        &format!("cycle={}", cycle.display()),
+        "--set",
+        "duration_s=5",
+        "--set",
+        "initial_gear=3",
+        "--out",
+        tmp("unused").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("duration_s, initial_gear set, but the run follows the cycle from rest"),
+        "{stderr}"
+    );
+    let out = hubsim(&[
+        "run",
+        tip,
+        "--set",
+        "cycle_repeat=3",
+        "--out",
+        tmp("unused").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cycle_repeat = 3 set, but the run follows its [[timeline]]"),
+        "{stderr}"
+    );
+    // Option values are printed compactly, not as 309 digits.
+    let e = bad_input(&[
+        "coastdown",
+        "fit",
+        "examples/coastdown-intervals.csv",
+        "--test-mass-kg",
+        "1e308",
+    ]);
+    assert!(
+        e.contains("--test-mass-kg 1e308: must lie in [50, 100000] kg"),
+        "{e}"
+    );
+    // The linear tire's friction named as such, not as the slip slope's fault.
+    let e = bad_input(&[
+        "analyze",
+        "slip-loss",
+        "--slip-slope",
+        "40",
+        "--mu-peak",
+        "0",
+    ]);
+    assert!(
+        e.contains("the linear tire of --slip-slope 40 and --mu-peak 0: parameter `mu_peak` = 0"),
+        "{e}"
+    );
+}

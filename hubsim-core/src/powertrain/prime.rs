@@ -23,6 +23,14 @@ impl PrimeMover {
         }
     }
 
+    /// The highest speed it runs at \[rpm\] (the engine's or the motor's `max_rpm`).
+    pub fn max_rpm(&self) -> f64 {
+        match self {
+            PrimeMover::Engine(e) => e.params().max_rpm,
+            PrimeMover::Motor(m) => m.max_rpm,
+        }
+    }
+
     /// True for the electric drive.
     pub fn is_electric(&self) -> bool {
         matches!(self, PrimeMover::Motor(_))

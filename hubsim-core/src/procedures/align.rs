@@ -140,6 +140,12 @@ fn common_grid(
             4.0 * max_lag_s
         )));
     }
+    if grid_s > 0.5 * max_lag_s {
+        return Err(err(format!(
+            "a grid of {} ms leaves fewer than three lags in ±{max_lag_s} s: the grid must be at most half the largest lag",
+            grid_s * 1e3
+        )));
+    }
     let n = ((end - start) / grid_s) as usize;
     if n > 5_000_000 {
         return Err(err(format!(
@@ -273,6 +279,15 @@ mod tests {
             .to_string();
         assert!(e.contains("5000000 grid points × 60001 lags"), "{e}");
         assert!(e.contains("use a grid of 12 ms"), "{e}");
+    }
+
+    #[test]
+    fn a_grid_coarser_than_half_the_largest_lag_is_refused() {
+        // ±0.2 s on a 1 s grid: one lag, the "peak" always at the edge.
+        let t: Vec<f64> = (0..100).map(f64::from).collect();
+        let x: Vec<f64> = t.iter().map(|t| (0.3 * t).sin()).collect();
+        let e = estimate_delay(&t, &x, &t, &x, 0.2, 1.0).unwrap_err().to_string();
+        assert!(e.contains("fewer than three lags"), "{e}");
     }
 
     #[test]
