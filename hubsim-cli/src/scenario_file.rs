@@ -247,20 +247,48 @@ pub fn load_scenario(path: Option<&Path>, sets: &[String]) -> Result<LoadedScena
     })
 }
 
+/// The deserializer's message in the user's words: `expected struct RoadLoadParams` is
+/// `expected a table`, `expected u8` (or u32) is `expected a whole number`, `expected f64` is
+/// `expected a number`, `floating point` is `the number`.
+fn plain_words(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(i) = rest.find("expected struct ") {
+        out.push_str(&rest[..i]);
+        out.push_str("expected a table");
+        let after = &rest[i + "expected struct ".len()..];
+        let end = after
+            .find(|c: char| !c.is_alphanumeric() && c != '_')
+            .unwrap_or(after.len());
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out.replace("floating point `", "the number `")
+        .replace("expected u8", "expected a whole number from 0 to 255")
+        .replace("expected u32", "expected a whole number")
+        .replace("expected usize", "expected a whole number")
+        .replace("expected f64", "expected a number")
+}
+
 /// A scenario that does not deserialize: the file's own mistake at its line (from the parser's
 /// span, so that a key in a section is found in that section), or the `--set` that made it.
 fn deserialize_error(text: &str, source: &str, sets: &[String], msg: &str) -> anyhow::Error {
+    let msg = &plain_words(msg);
     if let Err(e) = toml::from_str::<ScenarioParams>(text) {
-        if e.message().trim() == msg || sets.is_empty() {
+        if plain_words(e.message().trim()) == *msg || sets.is_empty() {
             let Some(span) = e.span() else {
-                return anyhow!("{source}: {}", e.message().trim());
+                return anyhow!("{source}: {msg}");
             };
+            // A field missing from the whole file: no line, no key of the file is to blame.
+            if span.start == 0 && msg.starts_with("missing field") {
+                return anyhow!("{source}: {msg}");
+            }
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
             let key = KeyLines::new(text)
                 .path_at(line)
                 .map(|p| format!("`{p}`: "))
                 .unwrap_or_default();
-            return anyhow!("{source}:{line}: {key}{}", e.message().trim());
+            return anyhow!("{source}:{line}: {key}{msg}");
         }
     }
     let named = msg.split('`').nth(1).unwrap_or("");

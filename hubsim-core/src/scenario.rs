@@ -9,7 +9,7 @@ use serde::Deserialize;
 
 use crate::brakes::BrakeParams;
 use crate::driver::DriverParams;
-use crate::error::{check_range, Error, Result};
+use crate::error::{Error, Result};
 use crate::mounting::hub::HubStandParams;
 use crate::mounting::roller::RollerStandParams;
 use crate::parameter_ranges::check;
@@ -140,12 +140,27 @@ impl RunParams {
     pub fn validate(&self) -> Result<()> {
         check("run.dt_ms", self.dt_ms)?;
         check("run.output_interval_ms", self.output_interval_ms)?;
-        check_range(
-            "run.output_interval_ms",
-            self.output_interval_ms,
-            self.dt_ms,
-            60_000.0,
-        )
+        if self.output_interval_ms < self.dt_ms {
+            return Err(crate::Error::InvalidParameter {
+                field: "run.output_interval_ms".into(),
+                value: self.output_interval_ms,
+                reason: format!("must be at least the step, run.dt_ms = {} ms", self.dt_ms),
+            });
+        }
+        // A sample is recorded every whole number of steps.
+        let steps = self.output_interval_ms / self.dt_ms;
+        if (steps - steps.round()).abs() > 1e-6 * steps {
+            return Err(crate::Error::InvalidParameter {
+                field: "run.output_interval_ms".into(),
+                value: self.output_interval_ms,
+                reason: format!(
+                    "must be a whole number of steps of run.dt_ms = {} ms (it would record every {} ms)",
+                    self.dt_ms,
+                    steps.round().max(1.0) * self.dt_ms
+                ),
+            });
+        }
+        Ok(())
     }
 }
 

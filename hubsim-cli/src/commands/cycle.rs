@@ -54,6 +54,9 @@ pub fn load_cycle(arg: &str) -> Result<DriveCycle> {
         if path.is_dir() {
             anyhow::bail!("cycle file {arg}: is a directory, not a CSV file");
         }
+        if path.exists() {
+            anyhow::bail!("cycle file {arg}: not a regular file (a device or socket)");
+        }
         anyhow::bail!(
             "cycle file {arg}: no such file (a built-in cycle is named without a path or `.csv`: see `hubsim cycle list`)"
         );

@@ -480,3 +480,37 @@ fn messages_name_the_set_that_caused_them_and_say_what_is_ignored() {
         "{e}"
     );
 }
+
+#[test]
+fn deserializer_messages_speak_the_users_words_and_a_missing_table_has_no_line() {
+    let e = bad_input(&["run", "--set", "vehicle.road_load=x"]);
+    assert!(
+        e.contains("expected a table") && !e.contains("RoadLoadParams"),
+        "{e}"
+    );
+    let e = bad_input(&["run", "--set", "initial_gear=2.5"]);
+    assert!(
+        e.contains("the number `2.5`, expected a whole number from 0 to 255"),
+        "{e}"
+    );
+    // A file without [vehicle]: the file's first key is not to blame.
+    let f = tmp("no-vehicle.toml");
+    std::fs::write(&f, "name = \"x\"\n").unwrap();
+    let e = bad_input(&["run", f.to_str().unwrap()]);
+    assert!(
+        e.trim_end()
+            .ends_with("no-vehicle.toml: missing field `vehicle`"),
+        "{e}"
+    );
+    // A recording interval that is not a whole number of steps, and one below the step.
+    let e = bad_input(&["run", "--set", "run.output_interval_ms=1.5"]);
+    assert!(
+        e.contains("whole number of steps of run.dt_ms = 1 ms (it would record every 2 ms)"),
+        "{e}"
+    );
+    let e = bad_input(&["run", "--set", "run.output_interval_ms=0.1"]);
+    assert!(
+        e.contains("must be at least the step, run.dt_ms = 1 ms"),
+        "{e}"
+    );
+}

@@ -286,7 +286,9 @@ mod tests {
         // ±0.2 s on a 1 s grid: one lag, the "peak" always at the edge.
         let t: Vec<f64> = (0..100).map(f64::from).collect();
         let x: Vec<f64> = t.iter().map(|t| (0.3 * t).sin()).collect();
-        let e = estimate_delay(&t, &x, &t, &x, 0.2, 1.0).unwrap_err().to_string();
+        let e = estimate_delay(&t, &x, &t, &x, 0.2, 1.0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("fewer than three lags"), "{e}");
     }
 
