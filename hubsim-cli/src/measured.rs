@@ -402,8 +402,19 @@ pub struct Table<'a> {
 }
 
 impl Table<'_> {
-    /// The index of column `name`; an error naming the header line and its columns if absent.
+    /// The index of column `name`; an error naming the header line and its columns if absent,
+    /// or if two columns have that name.
     pub fn column(&self, name: &str) -> Result<usize> {
+        let mut same = self.names.iter().enumerate().filter(|(_, n)| *n == name);
+        if let (Some((j, _)), Some((k, _))) = (same.next(), same.next()) {
+            bail!(
+                "{}:{}: column `{name}` is named twice (columns {} and {}): which one is meant is not known; name them apart",
+                self.source,
+                self.header_line,
+                j + 1,
+                k + 1
+            );
+        }
         self.names.iter().position(|n| n == name).ok_or_else(|| {
             anyhow!(
                 "{}:{}: missing column `{name}`; the header has: {}",
@@ -501,14 +512,15 @@ pub fn parse_table<'a>(
     let data = &lines[hi + 1..];
     let sep = choose_separator(source, header_line, lines[hi].1, data, &found)?;
     let decimal = choose_decimal(source, sep, data, fmt)?;
+    let names: Vec<String> = sep
+        .split(lines[hi].1)
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
     Ok(Table {
         source: source.to_string(),
         header_line,
-        names: sep
-            .split(lines[hi].1)
-            .iter()
-            .map(|c| c.to_string())
-            .collect(),
+        names,
         rows: data.iter().map(|(n, l)| (*n, sep.split(l))).collect(),
         sep,
         decimal,

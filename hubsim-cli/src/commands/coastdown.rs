@@ -317,6 +317,12 @@ fn fit(a: FitArgs) -> Result<()> {
         .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
         .is_some_and(|l| l.contains("reference_speed_kmh"));
     let (times, runs) = if is_table {
+        if a.top_kmh != 130.0 {
+            eprintln!(
+                "warning: --top-kmh {} is for a raw log: an interval table's own reference speeds are fitted",
+                a.top_kmh
+            );
+        }
         (read_table(&name, text, &a.format)?, None)
     } else {
         let (t, n) = read_runs(&a)?;
@@ -515,6 +521,11 @@ pub fn run(cmd: CoastdownCommand) -> Result<()> {
     let m_physical = vehicle.test_mass_kg + road.rotating_mass_in_neutral_kg();
     let (rows, steps) =
         simulate_road_coastdown(road, &setup.surfaces, a.from_kmh, m, a.dt_ms / 1000.0);
+    if a.log.is_none() && (a.wind_mps != 0.0 || a.noise_kmh != 0.0) {
+        eprintln!(
+            "warning: --wind-mps and --noise-kmh shape the synthetic log (--log FILE): without one they are not used"
+        );
+    }
     if let Some(path) = &a.log {
         write_log(path, road, &setup.surfaces, &a)?;
         eprintln!("wrote {} ({} pairs of runs)", path.display(), a.pairs);

@@ -383,6 +383,18 @@ pub fn run(cmd: IdentifyCommand) -> Result<()> {
 }
 
 fn radius(a: RadiusArgs) -> Result<()> {
+    for (name, value, lo, hi) in [
+        ("--min-speed-kmh", a.min_speed_kmh, 0.0, 300.0),
+        ("--max-accel-mps2", a.max_accel_mps2, 1e-3, 20.0),
+        ("--max-torque-nm", a.max_torque_nm, 0.0, 1e5),
+    ] {
+        if !(lo..=hi).contains(&value) {
+            bail!(
+                "{name} {}: must lie in [{lo}, {hi}]",
+                hubsim_core::error::compact(value)
+            );
+        }
+    }
     let m = a.log.mapping()?;
     let speed = need(&m.speed, "speed", "the radius")?;
     if m.wheels.is_empty() {

@@ -840,3 +840,74 @@ fn corrections_that_are_not_physical_are_refused() {
         "{v}"
     );
 }
+
+#[test]
+fn a_column_named_twice_and_options_a_command_does_not_use_are_said() {
+    // `t,v,w,w`: the first `w` was used without a word.
+    let f = tmp("twice.csv");
+    let mut text = String::from("t,v,w,w,x,x\n");
+    for k in 0..100 {
+        text.push_str(&format!("{k},10,33,33,1,2\n"));
+    }
+    std::fs::write(&f, &text).unwrap();
+    let radius = |w: &str| {
+        hubsim(&[
+            "identify",
+            "radius",
+            s(&f),
+            "--time",
+            "t",
+            "--speed",
+            "v:m/s",
+            "--wheel-speed",
+            w,
+            "--plots",
+            tmp("twice-plots").to_str().unwrap(),
+        ])
+    };
+    let out = radius("w:rad/s");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("twice.csv:1: column `w` is named twice (columns 3 and 4)"),
+        "{stderr}"
+    );
+    // A name used twice among the columns not asked for is no one's business.
+    let mut text = String::from("t,v,w,x,x\n");
+    for k in 0..100 {
+        text.push_str(&format!("{k},10,33,1,2\n"));
+    }
+    std::fs::write(&f, &text).unwrap();
+    assert!(radius("w:rad/s").status.success());
+    // --top-kmh on an interval table: its own speeds are fitted; said.
+    let out = hubsim(&[
+        "coastdown",
+        "fit",
+        "examples/coastdown-intervals.csv",
+        "--test-mass-kg",
+        "1450",
+        "--top-kmh",
+        "25",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("warning: --top-kmh 25 is for a raw log"),
+        "{stderr}"
+    );
+    let e = bad_input(&[
+        "identify",
+        "radius",
+        s(&f),
+        "--time",
+        "t",
+        "--speed",
+        "v:m/s",
+        "--wheel-speed",
+        "w:rad/s",
+        "--min-speed-kmh=-5",
+    ]);
+    assert!(
+        e.contains("--min-speed-kmh -5: must lie in [0, 300]"),
+        "{e}"
+    );
+}
