@@ -284,6 +284,7 @@ fn slip_loss(a: SlipLossArgs) -> Result<()> {
         })?;
         let overrides = Overrides {
             tire: Some(Tire::Linear(tire)),
+            scenario_warned: !setups.is_empty(),
             ..Overrides::default()
         };
         let mut s = setup(&scenario, a.scenario.as_deref(), &overrides)

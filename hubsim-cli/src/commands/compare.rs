@@ -194,9 +194,10 @@ fn build_setups(
     stands: &[Stand],
 ) -> Result<Vec<Setup>> {
     let mut setups = Vec::new();
-    for &stand in stands {
+    for (k, &stand) in stands.iter().enumerate() {
         let overrides = Overrides {
             stand: Some(stand),
+            scenario_warned: k > 0,
             ..Overrides::default()
         };
         setups.push(

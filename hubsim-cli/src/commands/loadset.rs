@@ -70,6 +70,7 @@ pub fn run(a: LoadsetArgs) -> Result<()> {
         a.scenario.as_deref(),
         &Overrides {
             stand: Some(Stand::Road),
+            scenario_warned: true,
             ..Overrides::default()
         },
     )?;

@@ -127,6 +127,9 @@ pub struct Overrides {
     /// Build a hub stand without checking its loop first (`analyze stand-margin` shows the
     /// margins, unstable or not).
     pub no_stand_check: bool,
+    /// The scenario's own warnings (unused settings, late events, an ignored gear column) were
+    /// given already for an earlier setup of the same scenario: not again.
+    pub scenario_warned: bool,
 }
 
 /// Below this damping ratio of its least damped loop mode a hub stand is warned about (1 % of
@@ -240,7 +243,9 @@ pub fn setup(
         .check_cycle_gears(&cycle)
         .map_err(|e| locate(e, scenario, path))?
     {
-        eprintln!("warning: {}: {w}", scenario.source);
+        if !overrides.scenario_warned {
+            eprintln!("warning: {}: {w}", scenario.source);
+        }
     }
     let lib = SurfaceLibrary::builtin();
     let surfaces = p
@@ -294,8 +299,10 @@ pub fn setup(
         Some((_, duration_s)) => *duration_s,
         None => cycle.start_s() + cycle.duration_s(),
     };
-    warn_events_after_the_end(scenario, end_s);
-    warn_unused_settings(scenario);
+    if !overrides.scenario_warned {
+        warn_events_after_the_end(scenario, end_s);
+        warn_unused_settings(scenario);
+    }
     Ok(Setup {
         stand,
         vehicle: road,

@@ -43,3 +43,29 @@ fn compare_tip_in_on_road_and_hub() {
     let e = bad_input(&["compare", "--stands", "road"]);
     assert!(e.contains("at least two"), "{e}");
 }
+
+#[test]
+fn the_scenarios_own_warnings_are_given_once_not_once_per_stand() {
+    let cycle = crate::tmp("compare-short.csv");
+    std::fs::write(&cycle, "time_s,speed_kmh\n0,0\n3,20\n6,0\n").unwrap();
+    let out = crate::hubsim(&[
+        "compare",
+        "--stands",
+        "road,roller,hub",
+        "--set",
+        &format!("cycle={}", cycle.display()),
+        "--set",
+        "initial_gear=3",
+        "--out",
+        crate::tmp("compare-once").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(
+        stderr
+            .matches("initial_gear set, but the run follows the cycle")
+            .count(),
+        1,
+        "{stderr}"
+    );
+}
