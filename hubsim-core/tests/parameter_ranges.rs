@@ -455,7 +455,7 @@ fn integer_max(r: &ParameterRange) -> Option<f64> {
     }
 }
 
-fn is_gear(r: &ParameterRange) -> bool {
+fn is_integer(r: &ParameterRange) -> bool {
     integer_max(r).is_some()
 }
 
@@ -548,7 +548,7 @@ proptest! {
     #[test]
     fn values_inside_a_range_are_not_refused_by_it(r in any_range(), frac in 0.0f64..=1.0) {
         let value = r.min + frac * (r.max - r.min);
-        let value = if is_gear(&r) { value.round() } else { value };
+        let value = if is_integer(&r) { value.round() } else { value };
         not_refused_by_its_range(&r, value);
     }
 }

@@ -74,17 +74,15 @@ pub fn estimate_delay(
     let da = deviations_on_grid(t_a, a, start, grid_s, n);
     let db = deviations_on_grid(t_b, b, start, grid_s, n);
     for (which, t, x, d) in [("first", t_a, a, &da), ("second", t_b, b, &db)] {
-        check_varies(which, t, x, d, max_lag_s)?;
+        check_varies(which, t, x, d)?;
     }
     let lags = (max_lag_s / grid_s).round() as isize;
     let values: Vec<f64> = (-lags..=lags)
         .map(|lag| normalised_correlation(&da, &db, lag))
         .collect();
-    let (best, peak) = correlation_peak(&values, max_lag_s)?;
+    let (best, peak) = correlation_peak(&values)?;
     if best == 0 || best + 1 == values.len() {
-        return Err(align_error(
-            max_lag_s,
-            format!(
+        return Err(align_error(format!(
                 "the correlation is highest at the edge of the search ({:+} s): the delay is not inside ±{max_lag_s} s (widen the search, or the signals are not of one kind)",
                 (best as f64 - lags as f64) * grid_s
             ),
@@ -101,9 +99,8 @@ pub fn estimate_delay(
 /// The largest number of multiplications the correlation search may take (grid points × lags).
 pub const MAX_SEARCH_WORK: f64 = 1e10;
 
-/// An error of [`estimate_delay`] (`max_lag_s`, the largest lag asked for, is in the reason
-/// where it matters).
-fn align_error(_max_lag_s: f64, reason: String) -> Error {
+/// An error of [`estimate_delay`].
+fn align_error(reason: String) -> Error {
     Error::Data {
         what: "align".into(),
         reason,
@@ -122,7 +119,7 @@ fn common_grid(
     max_lag_s: f64,
     grid_s: f64,
 ) -> Result<(f64, usize)> {
-    let err = |reason: String| align_error(max_lag_s, reason);
+    let err = |reason: String| align_error(reason);
     if t_a.len() < 10 || t_b.len() < 10 || a.len() != t_a.len() || b.len() != t_b.len() {
         return Err(err("each signal needs at least 10 samples".into()));
     }
@@ -172,15 +169,13 @@ fn common_grid(
 /// An error unless the deviations `d` of signal `which` (`(t, x)`) from its mean vary more
 /// than rounding does (10⁻⁹ of its magnitude): a constant signal correlates equally at every
 /// lag, so no delay can be read from it.
-fn check_varies(which: &str, t: &[f64], x: &[f64], d: &[f64], max_lag_s: f64) -> Result<()> {
+fn check_varies(which: &str, t: &[f64], x: &[f64], d: &[f64]) -> Result<()> {
     let rms = (d.iter().map(|v| v * v).sum::<f64>() / d.len().max(1) as f64).sqrt();
     let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if rms.is_finite() && rms > 1e-9 * scale && rms > 0.0 {
         return Ok(());
     }
-    Err(align_error(
-        max_lag_s,
-        format!(
+    Err(align_error(format!(
             "the {which} signal does not vary over the time both cover ({} … {} s): no delay can be estimated from it",
             t[0],
             t[t.len() - 1]
@@ -220,15 +215,14 @@ fn normalised_correlation(da: &[f64], db: &[f64], lag: isize) -> f64 {
 }
 
 /// The index and value of the highest correlation; an error unless it is positive.
-fn correlation_peak(values: &[f64], max_lag_s: f64) -> Result<(usize, f64)> {
+fn correlation_peak(values: &[f64]) -> Result<(usize, f64)> {
     let (best, &peak) = values
         .iter()
         .enumerate()
         .max_by(|x, y| x.1.total_cmp(y.1))
-        .ok_or_else(|| align_error(max_lag_s, "no lag to evaluate".into()))?;
+        .ok_or_else(|| align_error("no lag to evaluate".into()))?;
     if peak <= 0.0 {
         return Err(align_error(
-            max_lag_s,
             "the signals do not correlate (flat, or unrelated): no delay can be estimated".into(),
         ));
     }
